@@ -1,0 +1,104 @@
+"""Block records (sim_core.records) <-> bench_msgs messages, field for field (docs/components.md).
+
+A record field ``f`` maps onto the message field ``f`` if the message has it, else onto the nested
+message field ``prefix.rest`` (``main_p_pa`` -> ``main.p_pa``, ``intake_mass_kg`` -> ``intake.mass_kg``).
+Arrays travel as flat float64 sequences (species arrays K x 4 row-major); conversion copies no more than
+one buffer per field.
+"""
+from __future__ import annotations
+
+import array
+import dataclasses
+
+import numpy as np
+from builtin_interfaces.msg import Time
+
+from sim_core.records import N_SPECIES, BlockWindow, InjectionCommand
+
+
+def _to_seq(values: np.ndarray, typecode: str = "d") -> array.array:
+    out = array.array(typecode)
+    out.frombytes(np.ascontiguousarray(values, dtype=np.float64 if typecode == "d" else np.int32).tobytes())
+    return out
+
+
+def time_msg(seconds: float) -> Time:
+    ns = int(round(seconds * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def time_seconds(stamp: Time) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def _target(msg, name: str):
+    """(object, attribute) of the message that carries record field ``name``, or None."""
+    if hasattr(msg, name) and not name.startswith("_"):
+        return msg, name
+    prefix, _, rest = name.partition("_")
+    nested = getattr(msg, prefix, None) if rest else None
+    if nested is not None and hasattr(nested, "get_fields_and_field_types") and hasattr(nested, rest):
+        return nested, rest
+    return None
+
+
+def fill_header(msg, window: BlockWindow | None, start_time_s: float) -> None:
+    """Header of sim_core block ``window`` (published index = window.index + 1), or of the initial state
+    (``window`` None: index 0, n_deg 0, one sample at start_deg 0)."""
+    h = msg.header
+    if window is None:
+        h.block_index, h.start_deg, h.n_deg = 0, 0, 0
+    else:
+        h.block_index, h.start_deg, h.n_deg = window.index + 1, window.start_deg, window.n_deg
+    h.stamp = time_msg(start_time_s)
+
+
+def window_of(msg) -> BlockWindow | None:
+    """The sim_core block window of a block message (None for the initial state)."""
+    h = msg.header
+    if h.block_index == 0:
+        return None
+    return BlockWindow(index=h.block_index - 1, start_deg=h.start_deg, n_deg=h.n_deg)
+
+
+def record_to_msgs(record, *msgs) -> None:
+    """Copy every array field of ``record`` into whichever of ``msgs`` carries it (all must be placed)."""
+    for f in dataclasses.fields(record):
+        value = getattr(record, f.name)
+        if not isinstance(value, np.ndarray):
+            continue
+        for msg in msgs:
+            target = _target(msg, f.name)
+            if target is not None:
+                typecode = "i" if value.dtype.kind in "iu" else "d"
+                setattr(target[0], target[1], _to_seq(value.reshape(-1), typecode))
+                break
+        else:
+            raise KeyError(f"record field {type(record).__name__}.{f.name} has no message field")
+
+
+def msgs_to_record(cls, *msgs, **scalars):
+    """Build record ``cls`` from ``msgs`` (zero-copy views where possible); ``scalars`` fill non-array fields."""
+    kwargs = dict(scalars)
+    for f in dataclasses.fields(cls):
+        if f.name in kwargs or f.name == "commands":
+            continue
+        for msg in msgs:
+            target = _target(msg, f.name)
+            if target is not None:
+                seq = getattr(target[0], target[1])
+                dtype = np.int32 if seq.typecode in "il" else np.float64
+                arr = np.frombuffer(seq, dtype=dtype) if len(seq) else np.zeros(0, dtype)
+                if f.metadata.get("shape") == (N_SPECIES,):
+                    arr = arr.reshape(-1, N_SPECIES)
+                kwargs[f.name] = arr
+                break
+    return cls(**kwargs)
+
+
+def command_to_msg(cmd: InjectionCommand, msg_cls):
+    return msg_cls(**dataclasses.asdict(cmd))
+
+
+def msg_to_command(msg) -> InjectionCommand:
+    return InjectionCommand(**{f.name: getattr(msg, f.name) for f in dataclasses.fields(InjectionCommand)})

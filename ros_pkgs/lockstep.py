@@ -1,0 +1,195 @@
+"""Lock-step block exchange for the bench's physics nodes (the Jacobi schedule of docs/components.md).
+
+A physics node advances block k only from block k-1 of each of its inputs, publishes block k, and waits.
+Published ``block_index`` = number of blocks completed: 0 is the initial state (one sample at
+``start_deg``, ``n_deg`` = 0), b >= 1 is sim_core block k = b - 1.
+
+Start: a node publishes its initial state only once every output has as many matched subscriptions as
+the launcher told it to expect (``expected_subscribers``), so nothing is lost to discovery. QoS is
+reliable + keep-all: a slow reader (recorder, analyser) slows the graph down rather than losing data.
+
+Faults: a message whose block index is not the next one expected, an input whose publisher disappears,
+or no progress for ``timeout_s`` of wall time: the node publishes an ERROR on /diagnostics naming the
+topic and its publisher, and stops with ``LockstepError``.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+LOCKSTEP_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+DIAGNOSTICS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class LockstepError(RuntimeError):
+    """The block exchange broke: a missing, late or out-of-order block, or a vanished partner."""
+
+
+@dataclass
+class _Input:
+    topic: str
+    msg_cls: type
+    pending: dict = field(default_factory=dict)
+    last_index: int = -1
+    publisher_seen: bool = False
+    publisher_names: str = "?"
+
+
+class LockstepNode(Node):
+    """Base class: subclasses declare inputs/outputs, then implement ``initial_msgs`` and ``advance_msgs``."""
+
+    def __init__(self, name: str, **kwargs) -> None:
+        super().__init__(name, **kwargs)
+        self.declare_parameter("timeout_s", 3.0)
+        self.declare_parameter("start_timeout_s", 120.0)
+        self.declare_parameter("expected_subscribers", [""])  # "topic=count" entries from the launcher
+        self.declare_parameter("stop_after_blocks", 0)  # 0 = run until stopped
+        self.timeout_s = float(self.get_parameter("timeout_s").value)
+        self.start_timeout_s = float(self.get_parameter("start_timeout_s").value)
+        self.stop_after_blocks = int(self.get_parameter("stop_after_blocks").value)
+        self._expected = {}
+        for item in self.get_parameter("expected_subscribers").value:
+            if item:
+                topic, _, count = item.rpartition("=")
+                self._expected[topic] = int(count)
+        self._inputs: dict[str, _Input] = {}
+        self._outputs: dict[str, object] = {}
+        self._diag = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
+        self.blocks_done = 0  # published block index of our latest output
+        self.started = False
+        self.finished = False
+        self.error: LockstepError | None = None
+        self._last_progress = time.monotonic()
+        self._created = time.monotonic()
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._watchdog = self.create_timer(0.25, self._check_health, clock=steady)
+
+    # --- declaration -------------------------------------------------------------------------------
+    def add_input(self, topic: str, msg_cls: type) -> None:
+        inp = _Input(topic, msg_cls)
+        self._inputs[topic] = inp
+        self.create_subscription(msg_cls, topic, lambda msg, i=inp: self._on_message(i, msg), LOCKSTEP_QOS)
+
+    def add_output(self, topic: str, msg_cls: type, qos: QoSProfile = LOCKSTEP_QOS):
+        pub = self.create_publisher(msg_cls, topic, qos)
+        self._outputs[topic] = pub
+        return pub
+
+    # --- to implement ------------------------------------------------------------------------------
+    def initial_msgs(self) -> dict[str, object]:
+        """Messages (topic -> msg or list of msgs) of the initial state, block index 0."""
+        raise NotImplementedError
+
+    def advance_msgs(self, block_index: int, inputs: dict[str, object]) -> dict[str, object]:
+        """Messages of block ``block_index`` (>= 1) from the inputs of block ``block_index - 1``."""
+        raise NotImplementedError
+
+    # --- machinery ---------------------------------------------------------------------------------
+    def _ready_to_start(self) -> bool:
+        for topic, count in self._expected.items():
+            pub = self._outputs.get(topic)
+            if pub is not None and pub.get_subscription_count() < count:
+                return False
+        return True
+
+    def _publish(self, msgs: dict[str, object]) -> None:
+        for topic, msg in msgs.items():
+            for m in msg if isinstance(msg, list) else [msg]:
+                self._outputs[topic].publish(m)
+
+    def _fail(self, text: str, topic: str = "") -> None:
+        if self.error is not None:
+            return
+        self.error = LockstepError(f"{self.get_name()}: {text}")
+        status = DiagnosticStatus(level=DiagnosticStatus.ERROR, name=self.get_fully_qualified_name(),
+                                  message=text, hardware_id="virtual-bench")
+        status.values = [KeyValue(key="topic", value=topic), KeyValue(key="blocks_done", value=str(self.blocks_done))]
+        arr = DiagnosticArray(status=[status])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self._diag.publish(arr)
+        self.get_logger().error(text)
+
+    def _on_message(self, inp: _Input, msg) -> None:
+        index = msg.header.block_index
+        expected = inp.last_index + 1
+        if index != expected:
+            self._fail(f"out-of-order block on {inp.topic}: got block {index}, expected {expected}"
+                       f" (from {inp.publisher_names})", inp.topic)
+            return
+        inp.last_index = index
+        inp.pending[index] = msg
+        self._try_advance()
+
+    def _try_advance(self) -> None:
+        while self.started and not self.finished and self.error is None:
+            need = self.blocks_done  # inputs of block index b-1 = our latest
+            if not all(need in inp.pending for inp in self._inputs.values()):
+                return
+            inputs = {t: inp.pending.pop(need) for t, inp in self._inputs.items()}
+            self._publish(self.advance_msgs(need + 1, inputs))
+            self.blocks_done += 1
+            self._last_progress = time.monotonic()
+            if self.stop_after_blocks and self.blocks_done >= self.stop_after_blocks:
+                self.finished = True
+
+    def _check_health(self) -> None:
+        if self.error is not None or self.finished:
+            return
+        now = time.monotonic()
+        for inp in self._inputs.values():
+            infos = self.get_publishers_info_by_topic(inp.topic)
+            if infos:
+                inp.publisher_seen = True
+                inp.publisher_names = ", ".join(sorted(i.node_name for i in infos))
+            elif inp.publisher_seen:
+                self._fail(f"input {inp.topic} lost its publisher ({inp.publisher_names}): it stopped or died",
+                           inp.topic)
+                return
+        if not self.started:
+            if self._ready_to_start():
+                self.started = True
+                self._publish(self.initial_msgs())
+                self._last_progress = now
+                self._try_advance()
+            elif now - self._created > self.start_timeout_s:
+                missing = [t for t, c in self._expected.items()
+                           if t in self._outputs and self._outputs[t].get_subscription_count() < c]
+                self._fail(f"start timeout: subscribers missing on {', '.join(missing)}")
+            return
+        if self._inputs and now - self._last_progress > self.timeout_s:
+            late = [f"{inp.topic} ({inp.publisher_names})" for inp in self._inputs.values()
+                    if self.blocks_done not in inp.pending]
+            self._fail(f"timeout: no block {self.blocks_done} after {self.timeout_s:.1f} s on " + ", ".join(late),
+                       late[0] if late else "")
+
+
+def make_executor(kind: str = "events"):
+    """The executor for the hot path: rclpy's EventsExecutor (far faster), or the single-threaded one."""
+    import rclpy.executors
+
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor()
+    return rclpy.executors.SingleThreadedExecutor()
+
+
+def spin_until_done(node: LockstepNode, executor=None, extra_nodes=()) -> None:
+    """Spin ``node`` (and ``extra_nodes``) until it finishes its blocks; raise its LockstepError if it fails."""
+    executor = executor or make_executor()
+    executor.add_node(node)
+    for other in extra_nodes:
+        executor.add_node(other)
+    try:
+        while not node.finished and node.error is None:
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        executor.remove_node(node)
+    if node.error is not None:
+        raise node.error

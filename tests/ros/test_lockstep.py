@@ -1,0 +1,43 @@
+"""The lock-step block exchange over real DDS between separate processes: exact schedule, fault detection."""
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.ros
+HERE = Path(__file__).parent
+
+
+def _start(name, blocks):
+    return subprocess.Popen([sys.executable, str(HERE / "toy_lockstep.py"), name, str(blocks)],
+                            cwd=HERE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def test_two_processes_follow_the_jacobi_schedule_exactly():
+    blocks = 200
+    a, b = _start("ping", blocks), _start("pong", blocks)
+    out_a, _ = a.communicate(timeout=120)
+    out_b, _ = b.communicate(timeout=120)
+    assert a.returncode == 0 and b.returncode == 0, (out_a, out_b)
+    # value_k(ping) = value_{k-1}(pong) + 1 and vice versa, both starting at 0: after n blocks each node
+    # has added the two increments alternately, so ping ends at (n/2)*11 when n is even.
+    assert float(out_a.split()[-1]) == blocks / 2 * 11.0
+    assert float(out_b.split()[-1]) == blocks / 2 * 11.0
+
+
+def test_kill_of_a_partner_stops_the_other_with_an_error_naming_it():
+    a, b = _start("ping", 10**9), _start("pong", 10**9)
+    time.sleep(6.0)  # let both discover each other and run
+    assert a.poll() is None and b.poll() is None
+    os.kill(b.pid, signal.SIGKILL)
+    killed_at = time.monotonic()
+    out_a, err_a = a.communicate(timeout=30)
+    elapsed = time.monotonic() - killed_at
+    b.wait()
+    assert a.returncode == 3
+    assert "pong" in out_a and ("lost its publisher" in out_a or "timeout" in out_a), out_a
+    assert elapsed < 5.0, f"took {elapsed:.1f} s to notice"
