@@ -77,8 +77,9 @@ def record_to_msgs(record, *msgs) -> None:
             raise KeyError(f"record field {type(record).__name__}.{f.name} has no message field")
 
 
-def msgs_to_record(cls, *msgs, **scalars):
-    """Build record ``cls`` from ``msgs`` (zero-copy views where possible); ``scalars`` fill non-array fields."""
+def msgs_to_record(cls, *msgs, partial: bool = False, **scalars):
+    """Build record ``cls`` from ``msgs`` (zero-copy views where possible); ``scalars`` fill non-array fields.
+    With ``partial``, fields no message carries are None (for a consumer that reads only some of them)."""
     kwargs = dict(scalars)
     for f in dataclasses.fields(cls):
         if f.name in kwargs or f.name == "commands":
@@ -93,6 +94,9 @@ def msgs_to_record(cls, *msgs, **scalars):
                     arr = arr.reshape(-1, N_SPECIES)
                 kwargs[f.name] = arr
                 break
+        else:
+            if partial:
+                kwargs[f.name] = None
     return cls(**kwargs)
 
 

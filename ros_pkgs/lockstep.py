@@ -46,7 +46,7 @@ class LockstepNode(Node):
 
     def __init__(self, name: str, **kwargs) -> None:
         super().__init__(name, **kwargs)
-        self.declare_parameter("timeout_s", 3.0)
+        self.declare_parameter("timeout_s", 2.5)
         self.declare_parameter("start_timeout_s", 120.0)
         self.declare_parameter("expected_subscribers", [""])  # "topic=count" entries from the launcher
         self.declare_parameter("stop_after_blocks", 0)  # 0 = run until stopped
@@ -67,6 +67,8 @@ class LockstepNode(Node):
         self.error: LockstepError | None = None
         self._last_progress = time.monotonic()
         self._created = time.monotonic()
+        self._status_sub = None
+        self._stop_at: int | None = None
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._watchdog = self.create_timer(0.25, self._check_health, clock=steady)
 
@@ -75,6 +77,18 @@ class LockstepNode(Node):
         inp = _Input(topic, msg_cls)
         self._inputs[topic] = inp
         self.create_subscription(msg_cls, topic, lambda msg, i=inp: self._on_message(i, msg), LOCKSTEP_QOS)
+
+    def follow_bench_status(self, topic: str, msg_cls: type, qos: QoSProfile) -> None:
+        """Finish cleanly when the bench status says STOPPED (a stop request or the end of the run)."""
+        def on_status(msg):
+            if msg.state == "STOPPED" and not self.finished:
+                # finish once we have produced the block the clock owner stopped at
+                self._stop_at = int(msg.block_index)
+                self._try_advance()
+                if self.blocks_done >= self._stop_at:
+                    self.finished = True
+
+        self._status_sub = self.create_subscription(msg_cls, topic, on_status, qos)
 
     def add_output(self, topic: str, msg_cls: type, qos: QoSProfile = LOCKSTEP_QOS):
         pub = self.create_publisher(msg_cls, topic, qos)
@@ -97,6 +111,12 @@ class LockstepNode(Node):
             if pub is not None and pub.get_subscription_count() < count:
                 return False
         return True
+
+    def flush_outputs(self, timeout_s: float = 5.0) -> bool:
+        """Wait until every subscriber acknowledged our messages (call before the process exits)."""
+        from rclpy.duration import Duration
+
+        return all(pub.wait_for_all_acked(Duration(seconds=timeout_s)) for pub in self._outputs.values())
 
     def _publish(self, msgs: dict[str, object]) -> None:
         for topic, msg in msgs.items():
@@ -135,19 +155,23 @@ class LockstepNode(Node):
             self._publish(self.advance_msgs(need + 1, inputs))
             self.blocks_done += 1
             self._last_progress = time.monotonic()
-            if self.stop_after_blocks and self.blocks_done >= self.stop_after_blocks:
+            if (self.stop_after_blocks and self.blocks_done >= self.stop_after_blocks) or (
+                    self._stop_at is not None and self.blocks_done >= self._stop_at):
                 self.finished = True
 
     def _check_health(self) -> None:
         if self.error is not None or self.finished:
             return
         now = time.monotonic()
+        self._try_advance()  # use what has arrived before judging who is missing
+        if self.finished or self.error is not None:
+            return
         for inp in self._inputs.values():
             infos = self.get_publishers_info_by_topic(inp.topic)
             if infos:
                 inp.publisher_seen = True
                 inp.publisher_names = ", ".join(sorted(i.node_name for i in infos))
-            elif inp.publisher_seen:
+            elif inp.publisher_seen and self.started and self.blocks_done not in inp.pending:
                 self._fail(f"input {inp.topic} lost its publisher ({inp.publisher_names}): it stopped or died",
                            inp.topic)
                 return
@@ -190,6 +214,8 @@ def spin_until_done(node: LockstepNode, executor=None, extra_nodes=()) -> None:
         while not node.finished and node.error is None:
             executor.spin_once(timeout_sec=0.1)
     finally:
+        # on a fault, give the recorder a moment for our last messages but do not wait for a dead partner
+        node.flush_outputs(5.0 if node.error is None else 0.5)
         executor.remove_node(node)
     if node.error is not None:
         raise node.error

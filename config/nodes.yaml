@@ -1,0 +1,11 @@
+# ROS parameters of the bench nodes (standard ros__parameters form; the launcher passes this file to every
+# node with --params-file and adds the per-run values: snapshot, stop_after_blocks, index,
+# expected_subscribers).
+/**:
+  ros__parameters:
+    timeout_s: 2.5            # wall seconds without the next block before a node reports a fault
+    start_timeout_s: 120.0    # wall seconds to wait for every partner to appear at start
+    use_sim_time: true        # every node but the clock owner follows /clock
+dyno:
+  ros__parameters:
+    use_sim_time: false       # the dyno owns /clock

@@ -1,0 +1,134 @@
+"""Bring the bench graph up (there is no `ros2 launch` here): every node in its own process, or all in one.
+
+The graph continues a plant snapshot (sim_core.snapshot) for a given number of blocks. Parameters come
+from config/nodes.yaml (ros__parameters form) plus the per-run values. Ctrl-C (SIGINT) or SIGTERM stops
+every child cleanly; a child that dies takes the run down with the partners' diagnostics naming it.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from ros_pkgs import topics
+from sim_core.config import CONFIG_DIR
+
+PHYSICS_NODES = [("dyno", "dyno", {}), ("fuel_pump", "fuel_pump", {}), ("turbocharger", "turbocharger", {})] + [
+    ("cylinder", f"cylinder_{i}", {"index": i}) for i in range(1, 7)]
+
+# Which physics nodes subscribe to which lock-step topic (the Jacobi schedule of docs/components.md).
+SUBSCRIBERS = {
+    topics.SHAFT: ["fuel_pump", "turbocharger"] + [f"cylinder_{i}" for i in range(1, 7)],
+    topics.AIRPATH: [f"cylinder_{i}" for i in range(1, 7)],
+    topics.PUMP: [f"cylinder_{i}" for i in range(1, 7)],
+    **{t: ["dyno", "turbocharger"] for t in topics.CYLINDERS},
+}
+PUBLISHER = {topics.SHAFT: "dyno", topics.AIRPATH: "turbocharger", topics.PUMP: "fuel_pump",
+             **{t: f"cylinder_{i}" for i, t in enumerate(topics.CYLINDERS, 1)}}
+
+
+def expected_subscribers(node_name: str, observers: dict[str, int]) -> list[str]:
+    """'topic=count' for every lock-step topic ``node_name`` publishes: the physics subscribers plus
+    ``observers`` (recorder, analyser, daq: how many subscribe to each topic)."""
+    out = []
+    for topic, publisher in PUBLISHER.items():
+        if publisher == node_name:
+            out.append(f"{topic}={len(SUBSCRIBERS[topic]) + observers.get(topic, 0)}")
+    return out
+
+
+@dataclass
+class GraphRun:
+    returncodes: dict
+    stderr: dict
+    wall_s: float
+
+    @property
+    def ok(self) -> bool:
+        return all(rc == 0 for rc in self.returncodes.values())
+
+
+def _param_args(params: dict) -> list[str]:
+    args = []
+    for key, value in params.items():
+        if isinstance(value, list):
+            value = "[" + ",".join(f"'{v}'" for v in value) + "]"
+        args += ["-p", f"{key}:={value}"]
+    return args
+
+
+def node_command(kind: str, name: str, params: dict) -> list[str]:
+    return ([sys.executable, "-m", "ros_pkgs.nodes.run", kind, "--ros-args", "-r", f"__node:={name}",
+             "--params-file", str(CONFIG_DIR / "nodes.yaml")] + _param_args(params))
+
+
+def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] | None = None,
+                 extra: list[tuple[list[str], str]] = (), timeout_s: float = 3600.0,
+                 log_dir: Path | None = None) -> GraphRun:
+    """Run the physics graph (each node its own process) for ``n_blocks``; ``extra`` = further
+    (command, name) processes started first (recorder, analyser, daq) and stopped when physics ends."""
+    observers = observers or {}
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    log_dir = Path(log_dir or snapshot_path.parent)
+    procs = {}
+    logs = {}
+    t0 = time.monotonic()
+
+    def start(name, cmd):
+        logs[name] = open(log_dir / f"{name}.log", "w+")
+        procs[name] = subprocess.Popen(cmd, env=env, stdout=logs[name], stderr=subprocess.STDOUT,
+                                       start_new_session=True)
+
+    for cmd, name in extra:
+        start(name, cmd)
+    for kind, name, params in PHYSICS_NODES:
+        p = dict(params, snapshot=str(snapshot_path), stop_after_blocks=n_blocks,
+                 expected_subscribers=expected_subscribers(name, observers) or [""])
+        start(name, node_command(kind, name, p))
+
+    def stop_all(sig=signal.SIGINT):
+        for proc in procs.values():
+            if proc.poll() is None:
+                proc.send_signal(sig)
+
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    interrupted = []
+
+    def on_signal(signum, frame):
+        interrupted.append(signum)
+        stop_all()
+
+    for s in previous:
+        signal.signal(s, on_signal)
+    try:
+        physics = [name for _, name, _ in PHYSICS_NODES]
+        deadline = t0 + timeout_s
+        while any(procs[n].poll() is None for n in physics) and time.monotonic() < deadline:
+            if any(procs[n].poll() not in (None, 0) for n in physics):
+                # a fault: give the partners time to report it, then end the run
+                end = time.monotonic() + 8.0
+                while any(procs[n].poll() is None for n in physics) and time.monotonic() < end:
+                    time.sleep(0.1)
+                break
+            time.sleep(0.05)
+        stop_all()  # observers (and anything left) get SIGINT: they close their files
+        for proc in procs.values():
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    out = {}
+    for name, f in logs.items():
+        f.seek(0)
+        out[name] = f.read()
+        f.close()
+    return GraphRun({n: p.returncode for n, p in procs.items()}, out, time.monotonic() - t0)

@@ -1,0 +1,189 @@
+"""Node ``dyno``: the hydraulic brake + shaft (sim_core.dyno), owner of /clock and of the bench commands.
+
+Commands take effect at the start of the next block the dyno computes (the lever ramp then runs in sim
+time inside sim_core.dyno, degree by degree). Bad commands are refused with a message and change nothing.
+"""
+from __future__ import annotations
+
+import math
+
+from bench_msgs.action import LoadRamp
+from bench_msgs.msg import BenchStatus, BrakeState, CylinderState, ShaftState
+from bench_msgs.srv import Hold, Stop
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from ros_pkgs import convert, topics
+from ros_pkgs.nodes.physics_node import PhysicsNode
+from sim_core import schedule
+from sim_core.records import CylinderOutput
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+RPM_PER_RAD_S = 30.0 / math.pi
+MAX_LOAD_PCT = 110.0
+
+
+def ramp_refusal(target_load_pct: float, duration_s: float) -> str:
+    """Why a LoadRamp goal is refused ('' when it is acceptable)."""
+    if not math.isfinite(target_load_pct) or not 0.0 <= target_load_pct <= MAX_LOAD_PCT:
+        return f"target_load_pct = {target_load_pct!r}: must be a number in 0..{MAX_LOAD_PCT:g} %"
+    if not math.isfinite(duration_s) or duration_s <= 0.0:
+        return f"duration_s = {duration_s!r}: must be a positive number of seconds"
+    return ""
+
+
+class DynoNode(PhysicsNode):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("dyno", **kwargs)
+        self.declare_parameter("scenario", "")
+        self.dyno = self.snap.components.dyno
+        self.add_output(topics.SHAFT, ShaftState)
+        self.add_output(topics.BRAKE, BrakeState)
+        self.clock_pub = self.add_output(topics.CLOCK, Clock, QoSProfile(depth=10))
+        self.status_pub = self.add_output(topics.STATUS, BenchStatus, LATCHED)
+        for topic in topics.CYLINDERS:
+            self.add_input(topic, CylinderState)
+        self.state = "RUNNING"
+        self.target_load_pct = math.nan
+        self._pending_ramp = None      # (goal handle, target %, duration) to start at the next block
+        self._active = None            # (goal handle, end time, target %)
+        self._ramp_complete = False
+        self._last_shaft = self.snap.prev.shaft
+        ActionServer(self, LoadRamp, topics.LOAD_RAMP, execute_callback=self._execute_ramp,
+                     goal_callback=lambda goal: GoalResponse.ACCEPT,
+                     cancel_callback=lambda handle: CancelResponse.ACCEPT)
+        self.create_service(Hold, topics.HOLD, self._on_hold)
+        self.create_service(Stop, topics.STOP, self._on_stop)
+
+    # ---- messages -----------------------------------------------------------------------------------
+    def _msgs(self, shaft, block_index: int, start_time_s: float) -> dict:
+        s, b = ShaftState(), BrakeState()
+        convert.record_to_msgs(shaft, s, b)
+        w = shaft.speed_rad_s
+        b.load_pct = [100.0 * self.dyno.load_fraction(kl, wi) for kl, wi in zip(shaft.load_coefficient_nm_s2, w)]
+        self.header(s, block_index, start_time_s)
+        self.header(b, block_index, start_time_s)
+        end = convert.time_msg(float(shaft.time_s[-1]))
+        return {topics.SHAFT: s, topics.BRAKE: b, topics.CLOCK: Clock(clock=end),
+                topics.STATUS: self._status(shaft, block_index)}
+
+    def _status(self, shaft, block_index: int) -> BenchStatus:
+        w = float(shaft.speed_rad_s[-1])
+        return BenchStatus(stamp=convert.time_msg(float(shaft.time_s[-1])), state=self.state,
+                           scenario=str(self.get_parameter("scenario").value), block_index=block_index,
+                           speed_rpm=w * RPM_PER_RAD_S,
+                           load_pct=100.0 * self.dyno.load_fraction(float(shaft.load_coefficient_nm_s2[-1]), w),
+                           target_load_pct=self.target_load_pct, message="")
+
+    def initial_msgs(self):
+        return self._msgs(self.snap.prev.shaft, 0, self.start_time_s)
+
+    def advance_msgs(self, block_index, inputs):
+        t_start = float(self._last_shaft.time_s[-1])
+        self._apply_commands(t_start)
+        cylinders = [convert.msgs_to_record(CylinderOutput, inputs[t], cylinder=i + 1)
+                     for i, t in enumerate(topics.CYLINDERS)]
+        shaft = schedule.step_dyno(self.dyno, self.window(block_index), cylinders)
+        self._last_shaft = shaft
+        msgs = self._msgs(shaft, block_index, t_start)
+        if self.stop_after_blocks and block_index >= self.stop_after_blocks:
+            self.state = "STOPPED"
+            msgs[topics.STATUS] = self._status(shaft, block_index)
+        return msgs
+
+    # ---- commands -------------------------------------------------------------------------------------
+    def _apply_commands(self, t_start: float) -> None:
+        from sim_core.dyno import LeverRamp
+
+        if self._pending_ramp is not None:
+            handle, target, duration = self._pending_ramp
+            self._pending_ramp = None
+            w = float(self._last_shaft.speed_rad_s[-1])
+            lever = self.dyno.lever_for_load(target / 100.0, w)
+            self.dyno.set_lever_ramp(LeverRamp(t_start, duration, lever))
+            self._active = (handle, t_start + duration, target)
+            self.state, self.target_load_pct = "RAMPING", target
+        if self._active is not None:
+            handle, t_end, target = self._active
+            if t_start >= t_end:
+                self._active = None
+                self.state = "RUNNING"
+                self._ramp_complete = True
+
+    def _hold_here(self) -> float:
+        t = float(self._last_shaft.time_s[-1])
+        self.dyno.set_lever(self.dyno.lever_at(t))
+        self.state = "HOLDING"
+        return 100.0 * self.dyno.load_fraction(float(self._last_shaft.load_coefficient_nm_s2[-1]),
+                                               float(self._last_shaft.speed_rad_s[-1]))
+
+    async def _execute_ramp(self, handle):
+        goal = handle.request
+        result = LoadRamp.Result()
+        refusal = ramp_refusal(goal.target_load_pct, goal.duration_s)
+        if refusal or self._active is not None or self._pending_ramp is not None:
+            result.success = False
+            result.message = refusal or "a ramp is already running: cancel it or call /dyno/hold first"
+            self.get_logger().warning(f"LoadRamp refused: {result.message}")
+            handle.abort()
+            return result
+        self._ramp_complete = False
+        self._pending_ramp = (handle, float(goal.target_load_pct), float(goal.duration_s))
+        feedback = LoadRamp.Feedback()
+        t0 = None
+        while not self._ramp_complete:
+            if handle.is_cancel_requested:
+                self._pending_ramp = None
+                self._active = None
+                load = self._hold_here()
+                handle.canceled()
+                result.success, result.message, result.final_load_pct = False, "cancelled: holding", load
+                return result
+            shaft = self._last_shaft
+            t = float(shaft.time_s[-1])
+            t0 = t if t0 is None and self._active is not None else t0
+            w = float(shaft.speed_rad_s[-1])
+            feedback.elapsed_s = 0.0 if t0 is None else t - t0
+            feedback.current_load_pct = 100.0 * self.dyno.load_fraction(float(shaft.load_coefficient_nm_s2[-1]), w)
+            feedback.speed_rpm = w * RPM_PER_RAD_S
+            handle.publish_feedback(feedback)
+            await self._sleep_a_block()
+        shaft = self._last_shaft
+        w = float(shaft.speed_rad_s[-1])
+        handle.succeed()
+        result.success, result.message = True, "ramp complete"
+        result.final_load_pct = 100.0 * self.dyno.load_fraction(float(shaft.load_coefficient_nm_s2[-1]), w)
+        result.final_speed_rpm = w * RPM_PER_RAD_S
+        return result
+
+    async def _sleep_a_block(self) -> None:
+        """Yield to the executor until the dyno has completed another block."""
+        from rclpy.clock import Clock as RosClock, ClockType
+        from rclpy.task import Future
+
+        fut = Future()
+        done = self.blocks_done
+
+        def check():
+            if self.blocks_done != done or self.finished or self.error is not None:
+                timer.cancel()
+                fut.set_result(True)
+
+        timer = self.create_timer(0.01, check, clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        await fut
+        self.destroy_timer(timer)
+
+    def _on_hold(self, request, response):
+        self._pending_ramp = None
+        self._active = None
+        response.load_pct = self._hold_here()
+        response.success, response.message = True, f"holding at {response.load_pct:.1f} %"
+        return response
+
+    def _on_stop(self, request, response):
+        self.state = "STOPPED"
+        self.status_pub.publish(self._status(self._last_shaft, self.blocks_done))
+        self.finished = True
+        response.success, response.message = True, f"stopping after block {self.blocks_done}: {request.reason}"
+        return response

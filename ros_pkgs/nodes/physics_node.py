@@ -1,0 +1,41 @@
+"""Common part of the physics nodes: the plant snapshot they start from and the block bookkeeping."""
+from __future__ import annotations
+
+import numpy as np
+
+from ros_pkgs import convert
+from ros_pkgs.lockstep import LockstepNode
+from sim_core import snapshot as snapshots
+from sim_core.records import BlockWindow
+
+
+class PhysicsNode(LockstepNode):
+    """A LockstepNode around one sim_core component, continuing the plant snapshot given by parameter
+    ``snapshot``: published block b >= 1 is sim_core block ``snapshot.next_block + b - 1``."""
+
+    def __init__(self, name: str, **kwargs) -> None:
+        super().__init__(name, **kwargs)
+        self.declare_parameter("snapshot", "")
+        path = self.get_parameter("snapshot").value
+        if not path:
+            raise ValueError(f"{name}: parameter snapshot is empty: the launcher passes the plant snapshot file")
+        self.snap = snapshots.load(path)
+        self.K = self.snap.block_deg
+        self.k0 = self.snap.next_block
+        self.start_time_s = float(self.snap.prev.shaft.time_s[-1])
+
+    def window(self, block_index: int) -> BlockWindow:
+        k = self.k0 + block_index - 1
+        return BlockWindow(k, k * self.K, self.K)
+
+    def header(self, msg, block_index: int, start_time_s: float) -> None:
+        if block_index == 0:
+            convert.fill_header(msg, None, start_time_s)
+            msg.header.start_deg = self.k0 * self.K
+        else:
+            convert.fill_header(msg, self.window(block_index), start_time_s)
+            msg.header.block_index = block_index  # counted from this run's initial state
+
+    @staticmethod
+    def array(seq) -> np.ndarray:
+        return np.frombuffer(seq, dtype=np.float64)

@@ -1,0 +1,64 @@
+"""Run one bench node in this process: ``python -m ros_pkgs.nodes.run KIND [--ros-args ...]``.
+
+KIND is cylinder, fuel_pump, dyno or turbocharger. Exit code 0 at the end of the run, 3 on a lock-step
+fault (the message names the topic and partner), 2 on bad parameters.
+"""
+from __future__ import annotations
+
+import sys
+
+import rclpy
+
+from ros_pkgs.lockstep import LockstepError, spin_until_done
+
+
+def node_class(kind: str):
+    if kind == "cylinder":
+        from ros_pkgs.nodes.cylinder_node import CylinderNode as cls
+    elif kind == "fuel_pump":
+        from ros_pkgs.nodes.fuel_pump_node import FuelPumpNode as cls
+    elif kind == "dyno":
+        from ros_pkgs.nodes.dyno_node import DynoNode as cls
+    elif kind == "turbocharger":
+        from ros_pkgs.nodes.turbocharger_node import TurbochargerNode as cls
+    else:
+        raise ValueError(f"node kind = {kind!r}: must be cylinder, fuel_pump, dyno or turbocharger")
+    return cls
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv if argv is None else argv)
+    args = rclpy.utilities.remove_ros_args(argv)
+    if len(args) < 2:
+        print("usage: python -m ros_pkgs.nodes.run KIND [--ros-args ...]", file=sys.stderr)
+        return 2
+    rclpy.init(args=argv)
+    try:
+        node = node_class(args[1])()
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"{args[1]}: error: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    from bench_msgs.msg import BenchStatus
+
+    from ros_pkgs import topics
+    from ros_pkgs.nodes.dyno_node import LATCHED
+
+    if args[1] != "dyno":
+        node.follow_bench_status(topics.STATUS, BenchStatus, LATCHED)
+    code = 0
+    try:
+        spin_until_done(node)
+    except LockstepError as exc:
+        print(f"error: {exc}", file=sys.stderr, flush=True)
+        code = 3
+    except KeyboardInterrupt:
+        code = 130
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

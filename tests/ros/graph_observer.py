@@ -1,0 +1,40 @@
+"""A test-side node that records every lock-step topic of the graph (deserialized), in its own thread."""
+import threading
+
+import rclpy
+from bench_msgs.msg import AirPathState, BrakeState, CylinderState, PumpState, ShaftState
+from rclpy.node import Node
+
+from ros_pkgs import topics
+from ros_pkgs.lockstep import LOCKSTEP_QOS, make_executor
+
+TYPES = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.AIRPATH: AirPathState,
+         topics.PUMP: PumpState, **{t: CylinderState for t in topics.CYLINDERS}}
+
+
+class GraphObserver:
+    def __init__(self):
+        self.node = Node("graph_observer")
+        self.msgs = {t: [] for t in TYPES}
+        for topic, cls in TYPES.items():
+            self.node.create_subscription(cls, topic, lambda m, t=topic: self.msgs[t].append(m), LOCKSTEP_QOS)
+        self.executor = make_executor("single")
+        self.executor.add_node(self.node)
+        self._stop = threading.Event()
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+
+    # one subscriber on each lock-step topic, for launch_graph(observers=...)
+    observers = {t: 1 for t in TYPES if t != topics.BRAKE}
+
+    def _spin(self):
+        while not self._stop.is_set():
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def __enter__(self):
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self.thread.join()
+        self.node.destroy_node()

@@ -1,0 +1,66 @@
+"""The node graph (each node its own process, real DDS) reproduces the in-process plant bit for bit."""
+import copy
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+
+from graph_observer import GraphObserver
+from ros_pkgs import convert, topics
+from sim_core.records import AirPathOutput, CylinderOutput, ShaftOutput
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _plant(block_deg):
+    from sim_core.scenario_config import load_scenario
+    from sim_core.scenarios import build_plant
+
+    loaded = load_scenario(ROOT / "config/scenarios/steady.yaml", [f"block_deg={block_deg}"])
+    plant = build_plant(loaded.engine, loaded.scenario)
+    plant.run_blocks(720 // block_deg)  # one engine cycle in-process first
+    return plant
+
+
+def _assert_record_equal(got, want, where):
+    for f in dataclasses.fields(want):
+        w = getattr(want, f.name)
+        if isinstance(w, np.ndarray):
+            np.testing.assert_array_equal(getattr(got, f.name), w, err_msg=f"{where}.{f.name}")
+
+
+@pytest.mark.parametrize("block_deg, cycles", [(10, 5), (1, 5)])
+def test_graph_equals_in_process(tmp_path, block_deg, cycles):
+    from ros_pkgs.launcher import launch_graph
+    from sim_core import snapshot
+
+    plant = _plant(block_deg)
+    snap_path = snapshot.save(snapshot.take(plant), tmp_path / "snapshot.pkl")
+    reference = copy.deepcopy(plant)
+    n_blocks = cycles * 720 // block_deg
+    outs = [reference.step() for _ in range(n_blocks)]
+    rclpy.init()
+    try:
+        with GraphObserver() as obs:
+            run = launch_graph(snap_path, n_blocks, observers=GraphObserver.observers, log_dir=tmp_path)
+    finally:
+        rclpy.shutdown()
+    assert run.ok, {n: (rc, run.stderr[n][-2000:]) for n, rc in run.returncodes.items() if rc}
+    for topic in (topics.SHAFT, topics.AIRPATH, topics.PUMP) + topics.CYLINDERS:
+        assert [m.header.block_index for m in obs.msgs[topic]] == list(range(n_blocks + 1)), topic
+    # compare block by block, so that a failure names the first divergence
+    for b in range(n_blocks):
+        want = outs[b]
+        for i, topic in enumerate(topics.CYLINDERS):
+            got = convert.msgs_to_record(CylinderOutput, obs.msgs[topic][b + 1], cylinder=i + 1)
+            _assert_record_equal(got, want.cylinders[i], f"block {b} {topic}")
+        _assert_record_equal(convert.msgs_to_record(AirPathOutput, obs.msgs[topics.AIRPATH][b + 1]), want.air,
+                             f"block {b} airpath")
+        shaft = convert.msgs_to_record(ShaftOutput, obs.msgs[topics.SHAFT][b + 1], obs.msgs[topics.BRAKE][b + 1])
+        _assert_record_equal(shaft, want.shaft, f"block {b} shaft")
+        pump = obs.msgs[topics.PUMP][b + 1]
+        np.testing.assert_array_equal(np.frombuffer(pump.rack_mm), want.pump.rack_mm, err_msg=f"block {b} rack")
+        assert [convert.msg_to_command(c) for c in pump.commands] == list(want.pump.commands), f"block {b}"
