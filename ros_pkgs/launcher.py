@@ -68,9 +68,10 @@ def node_command(kind: str, name: str, params: dict) -> list[str]:
 
 def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] | None = None,
                  extra: list[tuple[list[str], str]] = (), timeout_s: float = 3600.0,
-                 log_dir: Path | None = None) -> GraphRun:
+                 log_dir: Path | None = None, on_tick=None) -> GraphRun:
     """Run the physics graph (each node its own process) for ``n_blocks``; ``extra`` = further
-    (command, name) processes started first (recorder, analyser, daq) and stopped when physics ends."""
+    (command, name) processes started first (recorder, analyser, daq) and stopped when physics ends;
+    ``on_tick()`` is called every 50 ms while the graph runs (progress, commands)."""
     observers = observers or {}
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -115,7 +116,10 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
                 while any(procs[n].poll() is None for n in physics) and time.monotonic() < end:
                     time.sleep(0.1)
                 break
-            time.sleep(0.05)
+            if on_tick is not None:
+                on_tick()
+            else:
+                time.sleep(0.05)
         stop_all()  # observers (and anything left) get SIGINT: they close their files
         for proc in procs.values():
             try:

@@ -219,3 +219,60 @@ def spin_until_done(node: LockstepNode, executor=None, extra_nodes=()) -> None:
         executor.remove_node(node)
     if node.error is not None:
         raise node.error
+
+
+class GatedPublisher:
+    """A publisher that holds its messages until ``expected`` subscribers are matched (then keeps order),
+    for the observer nodes (analyser, daq) whose first outputs the recorder must not miss."""
+
+    def __init__(self, publisher, expected: int) -> None:
+        self.publisher = publisher
+        self.expected = int(expected)
+        self._queue: list | None = [] if self.expected > 0 else None
+
+    def publish(self, msg) -> None:
+        if self._queue is None:
+            self.publisher.publish(msg)
+            return
+        self._queue.append(msg)
+        self.poll()
+
+    def poll(self) -> None:
+        if self._queue is not None and self.publisher.get_subscription_count() >= self.expected:
+            queue, self._queue = self._queue, None
+            for msg in queue:
+                self.publisher.publish(msg)
+
+
+def expected_counts(node: Node) -> dict[str, int]:
+    """The 'topic=count' entries of parameter expected_subscribers (declared here if needed)."""
+    if not node.has_parameter("expected_subscribers"):
+        node.declare_parameter("expected_subscribers", [""])
+    out = {}
+    for item in node.get_parameter("expected_subscribers").value:
+        if item:
+            topic, _, count = item.rpartition("=")
+            out[topic] = int(count)
+    return out
+
+
+def spin_observer(node: Node, kind: str = "events") -> int:
+    """Spin an observer node (analyser, daq) until SIGINT/SIGTERM or shutdown; returns the exit code.
+    (rclpy 7.1.6's EventsExecutor.spin() does not serve our subscriptions; spin_once in a loop does.)"""
+    import signal
+
+    import rclpy
+
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.append(1))
+    executor = make_executor(kind)
+    executor.add_node(node)
+    try:
+        while not stop and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,42 @@
+"""``bench up SCENARIO.yaml [--set key=value ...]``: the virtual dyno test on the ROS 2 node graph.
+
+Solves the scenario's initial steady state in-process, brings up every node in its own process from that
+state (dyno, fuel_pump, turbocharger, cylinder_1..6, analyser, daq, recorder), commands the load ramp
+through the /dyno/load_ramp action, records the bag under bags/, and prints the cycle-by-cycle summary
+and the second-law table from the bag. Ctrl-C stops every node cleanly.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+HELP = "run a scenario on the node graph (each node its own process) and record a bag"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("scenario", help="scenario YAML file (config/scenarios/*.yaml)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario key or an engine parameter (as for bench run); repeatable")
+    p.add_argument("--no-record", action="store_true", help="do not record a bag")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines")
+
+
+def run(args) -> int:
+    from ros_pkgs.bench_up import bench_up
+    from ros_pkgs.bench_report import print_report
+    from sim_core.config import ConfigError
+    from sim_core.scenario_config import load_scenario
+
+    path = Path(args.scenario)
+    if not path.exists():
+        raise ConfigError(f"scenario file not found: {path}")
+    loaded = load_scenario(path, args.overrides)
+    result = bench_up(loaded, path.stem, quiet=args.quiet, record=not args.no_record)
+    failed = {n: rc for n, rc in result.graph.returncodes.items() if rc not in (0, -2, 130)}
+    for name in failed:
+        print(f"bench up: node {name} exited with {failed[name]}; its log: {result.run_dir / (name + '.log')}",
+              file=sys.stderr)
+        print("  " + "\n  ".join(result.graph.stderr[name].strip().splitlines()[-5:]), file=sys.stderr)
+    if not args.no_record:
+        print_report(result.bag)
+    return 1 if failed else 0

@@ -1,0 +1,103 @@
+"""Node ``analyser``: second-law analysis (sim_core.availability) of every cylinder and chamber.
+
+Subscribes only to the cylinder state topics, so it runs identically live, on a replayed bag or on
+another machine. Publishes per block the availability rate terms of each cylinder (J/deg) on
+/analyser/rates and, when a cylinder completes a cycle, its cumulative terms on /analyser/cycle.
+Not part of the lock-step: it keeps up through the reliable keep-all QoS of the cylinder topics.
+"""
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import rclpy
+from bench_msgs.msg import AvailabilityCycle, AvailabilityRates, AvailabilityTerms, CylinderState
+from rclpy.node import Node
+
+from ros_pkgs import convert, topics
+from ros_pkgs.lockstep import LOCKSTEP_QOS, GatedPublisher, expected_counts, spin_observer
+from sim_core.availability import AvailabilityAnalyser
+from sim_core.records import CylinderOutput
+
+TERM_FIELDS = ("work", "heat", "fuel", "control_volume", "irreversibility", "irreversibility_entropy")
+
+
+def _seq(a) -> list:
+    return convert._to_seq(np.asarray(a, dtype=np.float64).reshape(-1))
+
+
+def terms_msg(chamber, intake, exhaust, throat) -> AvailabilityTerms:
+    """AvailabilityTerms from a sim_core ChamberTerms (or a per-cylinder sum) and its flow terms."""
+    msg = AvailabilityTerms()
+    for name in TERM_FIELDS:
+        setattr(msg, f"{name}_j", _seq(chamber[name] if isinstance(chamber, dict) else getattr(chamber, name)))
+    msg.intake_flow_j, msg.exhaust_flow_j, msg.throat_flow_j = _seq(intake), _seq(exhaust), _seq(throat)
+    return msg
+
+
+def rates_msgs(terms):
+    """(main, pre, cylinder_total) AvailabilityTerms of a CylinderTerms: intake in, exhaust out, throat into
+    the volume (prechamber -> main positive for the main chamber)."""
+    zero = np.zeros(len(terms))
+    main = terms_msg(terms.main, terms.intake_flow, terms.exhaust_flow, terms.throat_flow)
+    pre = terms_msg(terms.pre, zero, zero, -terms.throat_flow)
+    total = terms_msg({n: terms.total(n) for n in TERM_FIELDS}, terms.intake_flow, terms.exhaust_flow, zero)
+    return main, pre, total
+
+
+def cycle_msg(result, stamp) -> AvailabilityCycle:
+    s = result.summary
+    sums = lambda t: type(t)(**{f: np.asarray([getattr(t, f).sum()]) for f in t.__dataclass_fields__})  # noqa: E731
+    terms = result.terms
+    main, pre, total = rates_msgs(type(terms)(
+        cylinder=terms.cylinder, crank_angle_deg=terms.crank_angle_deg[-1:], cycle=terms.cycle[-1:],
+        main=sums(terms.main), pre=sums(terms.pre), intake_flow=np.asarray([terms.intake_flow.sum()]),
+        exhaust_flow=np.asarray([terms.exhaust_flow.sum()]), throat_flow=np.asarray([terms.throat_flow.sum()]),
+        throat_mass_kg=np.asarray([terms.throat_mass_kg.sum()]), fuel_injected_kg=np.asarray([terms.fuel_injected_kg.sum()])))
+    msg = AvailabilityCycle(stamp=stamp, cylinder=result.cylinder, cycle=result.cycle, main=main, pre=pre,
+                            cylinder_total=total)
+    for key in ("fuel_availability_injected_j", "fuel_availability_burned_j", "work_pct", "heat_loss_pct",
+                "irreversibility_pct", "main_irreversibility_share_pct", "prechamber_heat_loss_share_pct",
+                "throat_flow_availability_pct", "exhaust_to_ambient_pct", "cycle_closure_pct",
+                "entropy_route_mismatch_pct"):
+        setattr(msg, key, float(s[key]))
+    return msg
+
+
+class AnalyserNode(Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("analyser", **kwargs)
+        self.analysers = {i: AvailabilityAnalyser() for i in range(1, 7)}
+        expected = expected_counts(self)
+        self.rates_pub = GatedPublisher(self.create_publisher(AvailabilityRates, topics.ANALYSER_RATES, LOCKSTEP_QOS),
+                                     expected.get(topics.ANALYSER_RATES, 0))
+        self.cycle_pub = GatedPublisher(self.create_publisher(AvailabilityCycle, topics.ANALYSER_CYCLE, LOCKSTEP_QOS),
+                                     expected.get(topics.ANALYSER_CYCLE, 0))
+        self.create_timer(0.1, lambda: [g.poll() for g in (self.rates_pub, self.cycle_pub)])
+        for i, topic in enumerate(topics.CYLINDERS, 1):
+            self.create_subscription(CylinderState, topic, lambda m, i=i: self.on_block(i, m), LOCKSTEP_QOS)
+
+    def on_block(self, index: int, msg: CylinderState) -> None:
+        record = convert.msgs_to_record(CylinderOutput, msg, cylinder=index)
+        if msg.header.block_index == 0:
+            self.analysers[index].reset(record)
+            return
+        rates, cycles = self.analysers[index].feed(record)
+        if rates is not None:
+            out = AvailabilityRates(header=msg.header, cylinder=index)
+            out.crank_angle_deg = _seq(rates.crank_angle_deg)
+            out.main, out.pre, out.cylinder_total = rates_msgs(rates)
+            self.rates_pub.publish(out)
+        for result in cycles:
+            self.cycle_pub.publish(cycle_msg(result, msg.header.stamp))
+
+
+def main(argv=None) -> int:
+    rclpy.init(args=argv if argv is not None else sys.argv,
+               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    node = AnalyserNode()
+    return spin_observer(node)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
