@@ -21,5 +21,6 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     ns = argparse.Namespace(scenario=str(CONFIG_DIR / "scenarios" / "load_ramp.yaml"), overrides=args.overrides,
-                            no_record=False, quiet=args.quiet)
+                            no_record=False, quiet=args.quiet, out=None, cycles=None,
+                            no_ramp=False)
     return cmd_up.run(ns)

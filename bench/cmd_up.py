@@ -18,6 +18,11 @@ def add_arguments(p) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario key or an engine parameter (as for bench run); repeatable")
     p.add_argument("--no-record", action="store_true", help="do not record a bag")
+    p.add_argument("--out", metavar="BAG", help="bag folder to create (default bags/<scenario>_<n>)")
+    p.add_argument("--cycles", type=int, metavar="N", help="engine cycles to run on the graph "
+                   "(default: ramp_start_cycle + transient_cycles, or min_cycles for a steady scenario)")
+    p.add_argument("--no-ramp", action="store_true", help="do not send the scenario's load ramp (command it "
+                   "yourself with bench ramp)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines")
 
 
@@ -31,7 +36,10 @@ def run(args) -> int:
     if not path.exists():
         raise ConfigError(f"scenario file not found: {path}")
     loaded = load_scenario(path, args.overrides)
-    result = bench_up(loaded, path.stem, quiet=args.quiet, record=not args.no_record)
+    if args.cycles is not None and args.cycles < 1:
+        raise ConfigError(f"--cycles = {args.cycles}: must be >= 1")
+    result = bench_up(loaded, path.stem, quiet=args.quiet, record=not args.no_record, bag=args.out,
+                      cycles=args.cycles, ramp=not args.no_ramp)
     failed = {n: rc for n, rc in result.graph.returncodes.items() if rc not in (0, -2, 130)}
     for name in failed:
         print(f"bench up: node {name} exited with {failed[name]}; its log: {result.run_dir / (name + '.log')}",

@@ -56,7 +56,7 @@ def next_bag_dir(name: str) -> Path:
 class Console:
     """The launcher's own node: follows the bench status, sends the load ramp, prints progress."""
 
-    def __init__(self, sc, blocks_per_cycle: int, quiet: bool = False):
+    def __init__(self, sc, blocks_per_cycle: int, quiet: bool = False, ramp: bool = True):
         import rclpy
         from bench_msgs.action import LoadRamp
         from bench_msgs.msg import BenchStatus
@@ -71,6 +71,7 @@ class Console:
         self.sc = sc
         self.bpc = blocks_per_cycle
         self.quiet = quiet
+        self.ramp = ramp
         self.status = None
         self.last_cycle = -1
         self.node.create_subscription(BenchStatus, topics.STATUS, self._on_status, LATCHED)
@@ -92,7 +93,7 @@ class Console:
     def tick(self) -> None:
         self.rclpy.spin_once(self.node, timeout_sec=0.05)
         sc, st = self.sc, self.status
-        if (sc.kind == "load_ramp" and self.goal_future is None and st is not None
+        if (self.ramp and sc.kind == "load_ramp" and self.goal_future is None and st is not None
                 and int(st.block_index) >= sc.ramp_start_cycle * self.bpc and self.client.server_is_ready()):
             goal = self.LoadRamp.Goal(target_load_pct=float(sc.target_load_pct), duration_s=float(sc.ramp_time_s))
             print(f"bench up: LoadRamp -> {goal.target_load_pct:g} % over {goal.duration_s:g} s", file=sys.stderr)
@@ -109,7 +110,9 @@ class Console:
         self.node.destroy_node()
 
 
-def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = True) -> UpResult:
+def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = True, bag: Path | None = None,
+             cycles: int | None = None, ramp: bool = True) -> UpResult:
+    """Warm up, bring the graph up, run ``cycles`` engine cycles (default: the scenario's), record ``bag``."""
     import rclpy
 
     from ros_pkgs import launcher, topics
@@ -124,13 +127,13 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
                   f"torque {s['torque_nm']:7.1f} N m  residual {residual:.2e}", file=sys.stderr, flush=True)
 
     plant = warm_up(loaded, progress)
-    bag = next_bag_dir(scenario_name)
+    bag = Path(bag) if bag else next_bag_dir(scenario_name)
     run_dir = bag.with_name(bag.name + "_run")
     run_dir.mkdir(parents=True, exist_ok=True)
     meta = {"scenario": scenario_name, "config_hash": loaded.hash, "git_revision": git_revision()}
     snap = snapshot.save(snapshot.take(plant, meta), run_dir / "snapshot.pkl")
     bpc = 720 // sc.block_deg
-    n_cycles = (sc.ramp_start_cycle + sc.transient_cycles) if sc.kind == "load_ramp" else sc.min_cycles
+    n_cycles = cycles or ((sc.ramp_start_cycle + sc.transient_cycles) if sc.kind == "load_ramp" else sc.min_cycles)
     n_blocks = n_cycles * bpc
     physical = [topics.SHAFT, topics.BRAKE, topics.AIRPATH, topics.PUMP, *topics.CYLINDERS]
     observers = {t: 1 for t in physical}          # daq
@@ -156,7 +159,7 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
     print(f"bench up: graph of {len(launcher.PHYSICS_NODES)} physics nodes + {len(extra)} for {n_cycles} cycles "
           f"(K = {sc.block_deg} deg){' -> ' + str(bag) if record else ''}", file=sys.stderr)
     rclpy.init()
-    console = Console(sc, bpc, quiet)
+    console = Console(sc, bpc, quiet, ramp)
     try:
         graph = launcher.launch_graph(snap, n_blocks, observers=observers, extra=extra, log_dir=run_dir,
                                       on_tick=console.tick)

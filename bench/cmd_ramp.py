@@ -1,0 +1,66 @@
+"""``bench ramp --to PCT --over SECONDS``: command a brake load ramp on the running bench (LoadRamp action).
+
+Prints the feedback as it comes and the result; Ctrl-C cancels the ramp (the dyno then holds the load).
+Exit code 0 when the ramp completed, 1 when it was refused or cancelled.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+HELP = "ramp the brake load of the running bench (LoadRamp action on /dyno/load_ramp)"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--to", dest="target", type=float, required=True, metavar="PCT",
+                   help="target load, %% of full-load torque at the current speed (0..110)")
+    p.add_argument("--over", dest="duration", type=float, required=True, metavar="S", help="ramp time [s] (> 0)")
+    p.add_argument("--timeout", type=float, default=60.0, metavar="S", help="give up after S wall seconds")
+
+
+def run(args) -> int:
+    import rclpy
+    from bench_msgs.action import LoadRamp
+    from rclpy.action import ActionClient
+    from rclpy.node import Node
+
+    from ros_pkgs import topics
+
+    rclpy.init()
+    node = Node("bench_ramp")
+    client = ActionClient(node, LoadRamp, topics.LOAD_RAMP)
+    try:
+        if not client.wait_for_server(timeout_sec=min(args.timeout, 20.0)):
+            print(f"bench ramp: no bench answers on {topics.LOAD_RAMP} (is `bench up` running?)", file=sys.stderr)
+            return 1
+
+        def on_feedback(fb):
+            f = fb.feedback
+            print(f"  t = {f.elapsed_s:6.3f} s  load {f.current_load_pct:6.1f} %  speed {f.speed_rpm:7.1f} rpm",
+                  file=sys.stderr)
+
+        goal = LoadRamp.Goal(target_load_pct=args.target, duration_s=args.duration)
+        fut = client.send_goal_async(goal, feedback_callback=on_feedback)
+        deadline = time.monotonic() + args.timeout
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=args.timeout)
+        handle = fut.result()
+        if handle is None or not handle.accepted:
+            print("bench ramp: the bench rejected the goal", file=sys.stderr)
+            return 1
+        res_fut = handle.get_result_async()
+        try:
+            while not res_fut.done() and time.monotonic() < deadline:
+                rclpy.spin_once(node, timeout_sec=0.1)
+        except KeyboardInterrupt:
+            cancel = handle.cancel_goal_async()
+            rclpy.spin_until_future_complete(node, cancel, timeout_sec=5.0)
+            rclpy.spin_until_future_complete(node, res_fut, timeout_sec=5.0)
+        if not res_fut.done():
+            print("bench ramp: timed out waiting for the result", file=sys.stderr)
+            return 1
+        res = res_fut.result().result
+        print(f"bench ramp: {res.message}; load {res.final_load_pct:.1f} %, speed {res.final_speed_rpm:.1f} rpm")
+        return 0 if res.success else 1
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

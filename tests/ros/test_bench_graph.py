@@ -1,0 +1,217 @@
+"""The virtual bench end to end: `bench up` (every node its own process, the LoadRamp action, recorder,
+analyser, daq) -> a bag that independent readers open; replay through a fresh analyser; bad commands."""
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from ros_pkgs import msg_defs, topics
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIO = str(ROOT / "config" / "scenarios" / "load_ramp.yaml")
+
+
+def bench(*args, timeout=900, **kw):
+    return subprocess.run([sys.executable, "-m", "bench", *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=timeout, **kw)
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "ramp_bag"
+    proc = bench("up", SCENARIO, "--set", "transient_cycles=2", "--out", str(out), "-q")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "LoadRamp: ramp complete" in proc.stderr
+    return out, proc
+
+
+def test_bag_opens_with_rosbags_and_mcap_with_counts_of_metadata(bag):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.highlevel import AnyReader
+
+    path, _ = bag
+    meta = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    expected = {t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]}
+    for topic in (topics.SHAFT, topics.AIRPATH, topics.PUMP, *topics.CYLINDERS, topics.DAQ_CYCLE,
+                  topics.ANALYSER_RATES, topics.ANALYSER_CYCLE, topics.CLOCK):
+        assert expected.get(topic, 0) > 0, topic
+    counts = {}
+    with AnyReader([path], default_typestore=msg_defs.rosbags_typestore()) as reader:
+        for conn, _, raw in reader.messages():
+            reader.deserialize(raw, conn.msgtype)
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    assert counts == {t: n for t, n in expected.items() if n}
+    mcap_counts = {}
+    with open(path / meta["relative_file_paths"][0], "rb") as f:
+        for _, channel, _, decoded in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+            mcap_counts[channel.topic] = mcap_counts.get(channel.topic, 0) + 1
+            assert decoded is not None
+    assert mcap_counts == counts
+    assert sum(counts.values()) == meta["message_count"]
+
+
+def test_graph_blocks_are_contiguous_and_ramp_moves_the_engine(bag):
+    from ros_pkgs.bench_report import read_topics
+
+    path, _ = bag
+    data = read_topics(path, [topics.SHAFT, topics.DAQ_CYCLE, *topics.CYLINDERS])
+    for topic in (topics.SHAFT, *topics.CYLINDERS):
+        assert [m.header.block_index for m in data[topic]] == list(range(len(data[topic]))), topic
+    cycles = data[topics.DAQ_CYCLE]
+    assert cycles[-1].load_pct > cycles[0].load_pct + 30.0     # the brake took up load
+    assert cycles[-1].speed_rpm < cycles[0].speed_rpm          # and the engine slowed under it
+
+
+def _raw(path, wanted):
+    from rosbags.highlevel import AnyReader
+
+    out = {}
+    with AnyReader([path], default_typestore=msg_defs.rosbags_typestore()) as reader:
+        conns = [c for c in reader.connections if c.topic in wanted]
+        for conn, _, raw in reader.messages(connections=conns):
+            out.setdefault(conn.topic, []).append(bytes(raw))
+    return out
+
+
+def test_replay_through_a_fresh_analyser_reproduces_the_recorded_availability(bag, tmp_path):
+    path, _ = bag
+    py = sys.executable
+    out = tmp_path / "replayed"
+    rec = subprocess.Popen([py, "-m", "ros_pkgs.recorder", "--out", str(out), "--topics", topics.ANALYSER_RATES,
+                            topics.ANALYSER_CYCLE], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    an = subprocess.Popen([py, "-m", "ros_pkgs.nodes.analyser_node", "--ros-args", "-p",
+                           f"expected_subscribers:=['{topics.ANALYSER_RATES}=1','{topics.ANALYSER_CYCLE}=1']"],
+                          cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        time.sleep(3.0)
+        play = bench("replay", str(path), "--rate", "0", "--topics", *topics.CYLINDERS, timeout=600)
+        assert play.returncode == 0, play.stderr[-2000:]
+        time.sleep(3.0)
+    finally:
+        for p in (an, rec):
+            p.send_signal(signal.SIGINT)
+        for p in (an, rec):
+            p.wait(timeout=30)
+    want = _raw(path, [topics.ANALYSER_RATES, topics.ANALYSER_CYCLE])
+    got = _raw(out, [topics.ANALYSER_RATES, topics.ANALYSER_CYCLE])
+    for topic in want:
+        assert len(got.get(topic, [])) == len(want[topic]), topic
+        assert sorted(got[topic]) == sorted(want[topic]), topic   # cylinders interleave freely; bytes exact
+
+
+def _up_in_background(tmp_path, *extra):
+    bag_dir = tmp_path / "bag"
+    proc = subprocess.Popen([sys.executable, "-m", "bench", "up", SCENARIO, "--no-ramp", "--out", str(bag_dir),
+                             "-q", *extra], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return proc, bag_dir
+
+
+def _wait_for_status(node, timeout_s=120.0, min_block=1):
+    import rclpy
+    from bench_msgs.msg import BenchStatus
+
+    from ros_pkgs.nodes.dyno_node import LATCHED
+
+    seen = []
+    sub = node.create_subscription(BenchStatus, topics.STATUS, seen.append, LATCHED)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and not (seen and seen[-1].block_index >= min_block):
+        rclpy.spin_once(node, timeout_sec=0.1)
+    node.destroy_subscription(sub)
+    return seen[-1] if seen else None
+
+
+def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
+    import rclpy
+    from bench_msgs.action import LoadRamp
+    from bench_msgs.msg import BrakeState
+    from bench_msgs.srv import Stop
+    from rclpy.action import ActionClient
+    from rclpy.node import Node
+
+    from ros_pkgs.lockstep import LOCKSTEP_QOS
+
+    proc, _ = _up_in_background(tmp_path, "--cycles", "400", "--no-record")
+    rclpy.init()
+    node = Node("bad_commands_test")
+    try:
+        assert _wait_for_status(node) is not None, "bench did not come up"
+        levers = []
+        node.create_subscription(BrakeState, topics.BRAKE, lambda m: levers.extend(m.brake_lever), LOCKSTEP_QOS)
+        client = ActionClient(node, LoadRamp, topics.LOAD_RAMP)
+        assert client.wait_for_server(timeout_sec=30)
+        for target, duration, field in [(-5.0, 0.2, "target_load_pct"), (120.0, 0.2, "target_load_pct"),
+                                        (math.nan, 0.2, "target_load_pct"), (75.0, 0.0, "duration_s"),
+                                        (75.0, -1.0, "duration_s"), (75.0, math.nan, "duration_s")]:
+            fut = client.send_goal_async(LoadRamp.Goal(target_load_pct=target, duration_s=duration))
+            rclpy.spin_until_future_complete(node, fut, timeout_sec=30)
+            res_fut = fut.result().get_result_async()
+            rclpy.spin_until_future_complete(node, res_fut, timeout_sec=30)
+            res = res_fut.result().result
+            assert not res.success and field in res.message, (target, duration, res.message)
+        t_end = time.monotonic() + 2.0
+        while time.monotonic() < t_end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        assert levers and len(set(levers)) == 1, "a refused command moved the brake lever"
+        stop = node.create_client(Stop, topics.STOP)
+        assert stop.wait_for_service(timeout_sec=10)
+        fut = stop.call_async(Stop.Request(reason="test done"))
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+        assert fut.result().success
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+        try:
+            proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=30)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+def test_kill_of_a_physics_node_stops_the_others_naming_it(tmp_path):
+    import rclpy
+    from rclpy.node import Node
+
+    proc, bag_dir = _up_in_background(tmp_path, "--cycles", "400")
+    rclpy.init()
+    node = Node("kill_test")
+    try:
+        assert _wait_for_status(node, min_block=40) is not None, "bench did not come up"
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+    pid = int(subprocess.run(["pgrep", "-f", "__node:=cylinder_3"], capture_output=True, text=True).stdout.split()[0])
+    os.kill(pid, signal.SIGKILL)
+    t_kill = time.time()
+    _, err = proc.communicate(timeout=120)
+    run_dir = bag_dir.with_name(bag_dir.name + "_run")
+    partners = ["dyno", "turbocharger"]
+    for name in partners:
+        log = (run_dir / f"{name}.log").read_text()
+        assert "cylinder_3" in log and ("timeout" in log or "lost its publisher" in log), (name, log[-1500:])
+        # the ROS log line carries the wall time of the error report: within 5 s of the kill
+        stamp = float(re.search(r"\[ERROR\] \[(\d+\.\d+)\]", log).group(1))
+        assert stamp - t_kill < 5.0, f"{name} noticed after {stamp - t_kill:.1f} s"
+    assert proc.returncode != 0
+    assert "cylinder_3" in err
+    # every block recorded before the fault is in the bag, contiguous from the initial state
+    rec = bench("recover", str(bag_dir))
+    assert rec.returncode == 0, rec.stderr
+    from ros_pkgs.bench_report import read_topics
+
+    data = read_topics(bag_dir, [topics.SHAFT, topics.CYLINDERS[2], topics.CYLINDERS[0]])
+    for topic, msgs in data.items():
+        assert [m.header.block_index for m in msgs] == list(range(len(msgs))), topic
+    # the survivors could advance at most one block past the dead cylinder's last one
+    assert len(data[topics.SHAFT]) - len(data[topics.CYLINDERS[2]]) <= 1
