@@ -22,5 +22,5 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     ns = argparse.Namespace(scenario=str(CONFIG_DIR / "scenarios" / "load_ramp.yaml"), overrides=args.overrides,
                             no_record=False, quiet=args.quiet, out=None, cycles=None,
-                            no_ramp=False)
+                            no_ramp=False, single_process=False)
     return cmd_up.run(ns)

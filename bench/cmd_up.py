@@ -21,6 +21,8 @@ def add_arguments(p) -> None:
     p.add_argument("--out", metavar="BAG", help="bag folder to create (default bags/<scenario>_<n>)")
     p.add_argument("--cycles", type=int, metavar="N", help="engine cycles to run on the graph "
                    "(default: ramp_start_cycle + transient_cycles, or min_cycles for a steady scenario)")
+    p.add_argument("--single-process", action="store_true",
+                   help="all physics nodes in one process on one executor (default: each its own process)")
     p.add_argument("--no-ramp", action="store_true", help="do not send the scenario's load ramp (command it "
                    "yourself with bench ramp)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines")
@@ -39,7 +41,8 @@ def run(args) -> int:
     if args.cycles is not None and args.cycles < 1:
         raise ConfigError(f"--cycles = {args.cycles}: must be >= 1")
     result = bench_up(loaded, path.stem, quiet=args.quiet, record=not args.no_record, bag=args.out,
-                      cycles=args.cycles, ramp=not args.no_ramp)
+                      cycles=args.cycles, ramp=not args.no_ramp,
+                      single_process=args.single_process)
     failed = {n: rc for n, rc in result.graph.returncodes.items() if rc not in (0, -2, 130)}
     for name in failed:
         print(f"bench up: node {name} exited with {failed[name]}; its log: {result.run_dir / (name + '.log')}",

@@ -111,7 +111,7 @@ class Console:
 
 
 def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = True, bag: Path | None = None,
-             cycles: int | None = None, ramp: bool = True) -> UpResult:
+             cycles: int | None = None, ramp: bool = True, single_process: bool = False) -> UpResult:
     """Warm up, bring the graph up, run ``cycles`` engine cycles (default: the scenario's), record ``bag``."""
     import rclpy
 
@@ -162,7 +162,7 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
     console = Console(sc, bpc, quiet, ramp)
     try:
         graph = launcher.launch_graph(snap, n_blocks, observers=observers, extra=extra, log_dir=run_dir,
-                                      on_tick=console.tick)
+                                      on_tick=console.tick, single_process=single_process)
     finally:
         console.close()
         rclpy.try_shutdown()

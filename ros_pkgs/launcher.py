@@ -6,6 +6,7 @@ every child cleanly; a child that dies takes the run down with the partners' dia
 """
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -61,17 +62,21 @@ def _param_args(params: dict) -> list[str]:
     return args
 
 
+def node_ros_args(name: str, params: dict) -> list[str]:
+    return ["--ros-args", "-r", f"__node:={name}", "--params-file", str(CONFIG_DIR / "nodes.yaml")] + _param_args(params)
+
+
 def node_command(kind: str, name: str, params: dict) -> list[str]:
-    return ([sys.executable, "-m", "ros_pkgs.nodes.run", kind, "--ros-args", "-r", f"__node:={name}",
-             "--params-file", str(CONFIG_DIR / "nodes.yaml")] + _param_args(params))
+    return [sys.executable, "-m", "ros_pkgs.nodes.run", kind] + node_ros_args(name, params)
 
 
 def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] | None = None,
                  extra: list[tuple[list[str], str]] = (), timeout_s: float = 3600.0,
-                 log_dir: Path | None = None, on_tick=None) -> GraphRun:
+                 log_dir: Path | None = None, on_tick=None, single_process: bool = False) -> GraphRun:
     """Run the physics graph (each node its own process) for ``n_blocks``; ``extra`` = further
     (command, name) processes started first (recorder, analyser, daq) and stopped when physics ends;
-    ``on_tick()`` is called every 50 ms while the graph runs (progress, commands)."""
+    ``on_tick()`` is called every 50 ms while the graph runs (progress, commands). ``single_process`` runs
+    the physics nodes in one process on one executor (ros_pkgs.nodes.run_all) instead of one each."""
     observers = observers or {}
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -87,10 +92,18 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
 
     for cmd, name in extra:
         start(name, cmd)
+    plan = []
     for kind, name, params in PHYSICS_NODES:
         p = dict(params, snapshot=str(snapshot_path), stop_after_blocks=n_blocks,
                  expected_subscribers=expected_subscribers(name, observers) or [""])
-        start(name, node_command(kind, name, p))
+        plan.append((kind, name, p))
+    if single_process:
+        plan_file = log_dir / "single_process_plan.json"
+        plan_file.write_text(json.dumps([[kind, node_ros_args(name, p)] for kind, name, p in plan]))
+        start("physics", [sys.executable, "-m", "ros_pkgs.nodes.run_all", str(plan_file)])
+    else:
+        for kind, name, p in plan:
+            start(name, node_command(kind, name, p))
 
     def stop_all(sig=signal.SIGINT):
         for proc in procs.values():
@@ -107,7 +120,7 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
     for s in previous:
         signal.signal(s, on_signal)
     try:
-        physics = [name for _, name, _ in PHYSICS_NODES]
+        physics = ["physics"] if single_process else [name for _, name, _ in PHYSICS_NODES]
         deadline = t0 + timeout_s
         while any(procs[n].poll() is None for n in physics) and time.monotonic() < deadline:
             if any(procs[n].poll() not in (None, 0) for n in physics):

@@ -32,8 +32,8 @@ def _assert_record_equal(got, want, where):
             np.testing.assert_array_equal(getattr(got, f.name), w, err_msg=f"{where}.{f.name}")
 
 
-@pytest.mark.parametrize("block_deg, cycles", [(10, 5), (1, 5)])
-def test_graph_equals_in_process(tmp_path, block_deg, cycles):
+@pytest.mark.parametrize("block_deg, cycles, single", [(10, 5, False), (1, 5, False), (10, 2, True)])
+def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
     from ros_pkgs.launcher import launch_graph
     from sim_core import snapshot
 
@@ -45,7 +45,8 @@ def test_graph_equals_in_process(tmp_path, block_deg, cycles):
     rclpy.init()
     try:
         with GraphObserver() as obs:
-            run = launch_graph(snap_path, n_blocks, observers=GraphObserver.observers, log_dir=tmp_path)
+            run = launch_graph(snap_path, n_blocks, observers=GraphObserver.observers, log_dir=tmp_path,
+                               single_process=single)
     finally:
         rclpy.shutdown()
     assert run.ok, {n: (rc, run.stderr[n][-2000:]) for n, rc in run.returncodes.items() if rc}
