@@ -116,7 +116,10 @@ class LockstepNode(Node):
         """Wait until every subscriber acknowledged our messages (call before the process exits)."""
         from rclpy.duration import Duration
 
-        return all(pub.wait_for_all_acked(Duration(seconds=timeout_s)) for pub in self._outputs.values())
+        try:
+            return all(pub.wait_for_all_acked(Duration(seconds=timeout_s)) for pub in self._outputs.values())
+        except Exception:  # the context is already shut down (Ctrl-C, a crash): nothing left to flush
+            return False
 
     def _publish(self, msgs: dict[str, object]) -> None:
         for topic, msg in msgs.items():

@@ -27,6 +27,9 @@ class CylinderNode(PhysicsNode):
         self.add_input(topics.SHAFT, ShaftState)
         self.add_input(topics.AIRPATH, AirPathState)
         self.add_input(topics.PUMP, PumpState)
+        i = self.index - 1
+        self.warm_up(lambda c, prev, w: schedule.step_cylinder(
+            c.cylinders[i], w, prev.shaft.speed_rad_s, prev.air, schedule.commands_by_cylinder(prev.pump)[i]))
 
     def _msg(self, record, block_index: int, start_time_s: float) -> CylinderState:
         msg = CylinderState(cylinder=self.index)

@@ -55,6 +55,7 @@ class DynoNode(PhysicsNode):
                      cancel_callback=lambda handle: CancelResponse.ACCEPT)
         self.create_service(Hold, topics.HOLD, self._on_hold)
         self.create_service(Stop, topics.STOP, self._on_stop)
+        self.warm_up(lambda c, prev, w: schedule.step_dyno(c.dyno, w, prev.cylinders))
 
     # ---- messages -----------------------------------------------------------------------------------
     def _msgs(self, shaft, block_index: int, start_time_s: float) -> dict:

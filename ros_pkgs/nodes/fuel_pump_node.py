@@ -14,6 +14,7 @@ class FuelPumpNode(PhysicsNode):
         self.pump = self.snap.components.pump
         self.add_output(topics.PUMP, PumpState)
         self.add_input(topics.SHAFT, ShaftState)
+        self.warm_up(lambda c, prev, w: schedule.step_pump(c.pump, w, prev.shaft.speed_rad_s))
 
     def _msg(self, record, block_index: int, start_time_s: float) -> PumpState:
         msg = PumpState()

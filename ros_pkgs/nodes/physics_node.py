@@ -24,6 +24,13 @@ class PhysicsNode(LockstepNode):
         self.k0 = self.snap.next_block
         self.start_time_s = float(self.snap.prev.shaft.time_s[-1])
 
+    def warm_up(self, step) -> None:
+        """Advance a copy of the component once from the snapshot (compiles the numba kernels, loads caches)
+        before this node joins the start barrier, so its first real block is not late for its partners."""
+        import copy
+
+        step(copy.deepcopy(self.snap.components), self.snap.prev, self.window(1))
+
     def window(self, block_index: int) -> BlockWindow:
         k = self.k0 + block_index - 1
         return BlockWindow(k, k * self.K, self.K)

@@ -17,6 +17,7 @@ class TurbochargerNode(PhysicsNode):
         for topic in topics.CYLINDERS:
             self.add_input(topic, CylinderState)
         self.add_input(topics.SHAFT, ShaftState)
+        self.warm_up(lambda c, prev, w: schedule.step_airpath(c.airpath, w, prev.cylinders, prev.shaft))
 
     def _msg(self, record, block_index: int, start_time_s: float) -> AirPathState:
         msg = AirPathState()

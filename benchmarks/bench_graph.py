@@ -1,0 +1,87 @@
+"""Real-time factor of the bench: in-process plant and node graph (each node its own process, recorder on).
+
+    .venv/bin/python benchmarks/bench_graph.py [--speed-rpm 1180] [--cycles 4 12]
+
+RTF = simulated time / wall time. For the graph, two runs of different length are timed and differenced,
+so that process start-up and DDS discovery cancel out. Prints figures; asserts nothing.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+
+def plant_at(speed_rpm: float, load_pct: float, block_deg: int):
+    from sim_core.scenario_config import load_scenario
+    from sim_core.scenarios import build_plant
+
+    loaded = load_scenario(ROOT / "config/scenarios/steady.yaml",
+                           [f"speed_rpm={speed_rpm}", f"load_pct={load_pct}", f"block_deg={block_deg}"])
+    plant = build_plant(loaded.engine, loaded.scenario)
+    plant.run_cycles(3)  # past the start-up transient (numba compiled, caches warm)
+    return plant
+
+
+def in_process_rtf(plant, cycles: int) -> tuple[float, float]:
+    p = copy.deepcopy(plant)
+    t_sim0 = float(p.prev.shaft.time_s[-1])
+    t0 = time.perf_counter()
+    p.run_cycles(cycles)
+    wall = time.perf_counter() - t0
+    sim = float(p.prev.shaft.time_s[-1]) - t_sim0
+    return sim / wall, wall / cycles * 1e3
+
+
+def graph_wall(plant, cycles: int, record: bool, tmp: Path) -> tuple[float, float]:
+    from ros_pkgs import launcher, topics
+    from sim_core import snapshot
+
+    run_dir = Path(tempfile.mkdtemp(dir=tmp))
+    snap = snapshot.save(snapshot.take(plant), run_dir / "snapshot.pkl")
+    n_blocks = cycles * 720 // plant.K
+    extra, observers = [], {}
+    if record:
+        physical = [topics.SHAFT, topics.BRAKE, topics.AIRPATH, topics.PUMP, *topics.CYLINDERS]
+        observers = {t: 1 for t in physical}
+        extra = [([sys.executable, "-m", "ros_pkgs.recorder", "--out", str(run_dir / "bag"), "--use-sim-time",
+                   "--topics", *physical, topics.CLOCK], "recorder")]
+    run = launcher.launch_graph(snap, n_blocks, observers=observers, extra=extra, log_dir=run_dir)
+    if not run.ok:
+        raise RuntimeError({n: run.stderr[n][-500:] for n, rc in run.returncodes.items() if rc})
+    # simulated duration of the run: the in-process reference gives it exactly (same schedule)
+    ref = copy.deepcopy(plant)
+    t0 = float(ref.prev.shaft.time_s[-1])
+    ref.run_blocks(n_blocks)
+    return run.wall_s, float(ref.prev.shaft.time_s[-1]) - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--speed-rpm", type=float, default=1180.0)
+    ap.add_argument("--load-pct", type=float, default=75.0)
+    ap.add_argument("--cycles", type=int, nargs=2, default=(3, 9), metavar=("SHORT", "LONG"))
+    ap.add_argument("--blocks", type=int, nargs="+", default=(10, 1), metavar="K")
+    args = ap.parse_args()
+    print(f"real-time factor at {args.speed_rpm:g} rpm, {args.load_pct:g} % load (simulated s / wall s)")
+    with tempfile.TemporaryDirectory() as tmp:
+        for K in args.blocks:
+            plant = plant_at(args.speed_rpm, args.load_pct, K)
+            rtf, ms = in_process_rtf(plant, args.cycles[1])
+            print(f"  K = {K:2d}  in-process            RTF {rtf:7.2f}   ({ms:6.1f} ms per engine cycle)", flush=True)
+            for record in (True,):
+                (w1, s1), (w2, s2) = (graph_wall(plant, c, record, Path(tmp)) for c in args.cycles)
+                rtf_g = (s2 - s1) / (w2 - w1)
+                print(f"  K = {K:2d}  graph, 9 processes{' + recorder' if record else ''}  RTF {rtf_g:7.2f}   "
+                      f"({(w2 - w1) / (args.cycles[1] - args.cycles[0]) * 1e3:6.1f} ms per engine cycle; "
+                      f"start-up {w1 - s1 / rtf_g:4.1f} s)", flush=True)
+
+
+if __name__ == "__main__":
+    main()
