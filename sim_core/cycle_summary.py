@@ -1,7 +1,8 @@
 """Per engine cycle (720 degrees of engine angle) test-bed summary from the block outputs.
 
 The quantities a test-bed engineer logs per cycle: cycle-mean speed, imep (net indicated, from the cylinders'
-pdV work), brake torque = engine (gas + inertia) - friction torque (shaft Eq. 5 terms), bmep, power, bsfc,
+pdV work), torque = cycle mean of engine (gas + inertia) - friction torque of the cylinders (Eq. 5 terms; the
+brake torque at steady state), bmep, power, bsfc,
 boost (absolute intake manifold pressure), T/C speed, rack, brake load, per-cylinder imep, fuel and peak
 pressures. Used by the in-process plant and by the daq node, so both report the same numbers.
 """
@@ -32,13 +33,21 @@ def summarize_cycle(blocks, start_time_s: float, swept_volume_m3: float, full_lo
     def mean(recs, name):
         return float(cat([getattr(x, name) for x in recs]).sum()) / n
 
-    te, tf, tl = mean(sh, "engine_torque_nm"), mean(sh, "friction_torque_nm"), mean(sh, "load_torque_nm")
+    tl = mean(sh, "load_torque_nm")
     t_end = float(sh[-1].time_s[-1])
     t_start = float(start_time_s)
-    work = np.array([sum(float(b.cylinders[i].work_j.sum()) for b in blocks) for i in range(N_CYLINDERS)])
-    fuel = np.array([sum(float(b.cylinders[i].fuel_injected_kg.sum()) for b in blocks) for i in range(N_CYLINDERS)])
-    pmax_m = np.array([max(float(b.cylinders[i].main_p_pa.max()) for b in blocks) for i in range(N_CYLINDERS)])
-    pmax_p = np.array([max(float(b.cylinders[i].pre_p_pa.max()) for b in blocks) for i in range(N_CYLINDERS)])
+    work, fuel, pmax_m, pmax_p = (np.zeros(N_CYLINDERS) for _ in range(4))
+    # engine and friction torque of the cycle from the cylinders' own outputs (the shaft sees them one block
+    # later); the load torque is what the brake absorbed in the cycle
+    te = tf = 0.0
+    for i in range(N_CYLINDERS):
+        recs = [b.cylinders[i] for b in blocks]
+        work[i] = float(cat([r.work_j for r in recs]).sum())
+        fuel[i] = float(cat([r.fuel_injected_kg for r in recs]).sum())
+        pmax_m[i] = float(cat([r.main_p_pa for r in recs]).max())
+        pmax_p[i] = float(cat([r.pre_p_pa for r in recs]).max())
+        te += float(cat([r.gas_torque_nm + r.inertia_torque_nm for r in recs]).sum()) / n
+        tf += float(cat([r.friction_torque_nm for r in recs]).sum()) / n
     dur = t_end - t_start
     torque = te - tf
     vd_tot = swept_volume_m3 * N_CYLINDERS
@@ -55,7 +64,7 @@ def summarize_cycle(blocks, start_time_s: float, swept_volume_m3: float, full_lo
         "fmep_bar": tf * 4.0 * math.pi / vd_tot * 1e-5,
         "torque_nm": torque, "load_torque_nm": tl, "friction_torque_nm": tf,
         "power_kw": brake_work / dur * 1e-3 if dur > 0 else math.nan,
-        "fuel_mg_per_cyl": fuel_tot / N_CYLINDERS * 1e6,
+        "fuel_kg": fuel_tot, "fuel_mg_per_cyl": fuel_tot / N_CYLINDERS * 1e6,
         "bsfc_g_per_kwh": fuel_tot * 1e3 / (brake_work / 3.6e6) if brake_work > 0 else math.nan,
         "boost_bar": mean(ai, "intake_p_pa") * 1e-5, "exhaust_bar": mean(ai, "exhaust_p_pa") * 1e-5,
         "tc_speed_rpm": mean(ai, "tc_speed_rad_s") * RPM_PER_RAD_S,

@@ -12,12 +12,10 @@ from .records import N_CYLINDERS, BlockWindow
 
 
 def commands_by_cylinder(pump_out) -> list[list]:
-    """Injection commands per cylinder (index i -> cylinder i + 1). Start-up rule: a cylinder's partial
-    cycle 0 (it is past phi = 0 at theta = 0, so its charge was never compressed from BDC) is not fuelled."""
+    """The pump's injection commands of a block, per cylinder (index i -> cylinder i + 1)."""
     out = [[] for _ in range(N_CYLINDERS)]
     for cmd in pump_out.commands:
-        if cmd.cycle >= 1:
-            out[cmd.cylinder - 1].append(cmd)
+        out[cmd.cylinder - 1].append(cmd)
     return out
 
 

@@ -1,0 +1,1 @@
+"""The ``bench`` command line: ``bench <subcommand> ...`` (see ``bench.cli``)."""

@@ -1,0 +1,109 @@
+"""``bench run SCENARIO.yaml [--set key=value ...] [--out DIR] [--analyse]``: run a scenario in-process.
+
+``--set`` names (see ``sim_core.scenario_config``): scenario keys bare (``speed_rpm=1250``, ``load_pct=100``,
+``block_deg=1``, ``ramp_time_s=0.5``); engine parameters as ``<engine.yaml section>.<key>``
+(``engine.prechamber_diameter_m=0.045``, ``fuel_pump.static_timing_deg=150``).  Values are parsed as YAML.
+Progress (one line per engine cycle) goes to stderr; the run directory is described in ``sim_core.run_io``.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+HELP = "run a scenario (steady state or load ramp) in-process and write its results"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("scenario", help="scenario YAML file (config/scenarios/*.yaml)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario key (speed_rpm=1250) or an engine parameter "
+                        "(engine.prechamber_diameter_m=0.045); repeatable")
+    p.add_argument("--out", metavar="DIR", help="output directory (default ./runs/<scenario file stem>)")
+    p.add_argument("--analyse", action="store_true", help="also run the second-law analysis on the result")
+    p.add_argument("--quiet", "-q", action="store_true", help="no per-cycle progress lines")
+
+
+def _progress(quiet: bool):
+    t0 = time.perf_counter()
+
+    def report(phase: str, n: int, s: dict, residual: float) -> None:
+        if quiet:
+            return
+        res = "-" if not math.isfinite(residual) else f"{residual:.2e}"
+        print(f"[{time.perf_counter() - t0:7.1f} s] {phase:9s} cycle {n:4d}  speed {s['speed_rpm']:7.1f} rpm  "
+              f"imep {s['imep_bar']:6.2f} bar  torque {s['torque_nm']:7.1f} N m  boost {s['boost_bar']:5.3f} bar  "
+              f"rack {s['rack_mm']:6.3f} mm  residual {res}", file=sys.stderr, flush=True)
+
+    return report
+
+
+def run(args) -> int:
+    from sim_core.config import ConfigError
+    from sim_core.run_io import write_run
+    from sim_core.scenario_config import load_scenario
+    from sim_core.scenarios import run_scenario
+
+    path = Path(args.scenario)
+    if not path.exists():
+        raise ConfigError(f"scenario file not found: {path}")
+    loaded = load_scenario(path, args.overrides)
+    out = Path(args.out) if args.out else Path("runs") / path.stem
+    print(f"bench run: {path} ({loaded.scenario.kind}, K = {loaded.scenario.block_deg} deg) -> {out}",
+          file=sys.stderr)
+    try:
+        result = run_scenario(loaded, _progress(args.quiet))
+    except ConfigError:
+        raise
+    except (ArithmeticError, RuntimeError, ValueError) as exc:   # the physics failed (e.g. the shaft stalled)
+        print(f"bench run: the run failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    write_run(out, result)
+    last = result.last
+    print(f"bench run: {'converged' if result.last_converged else 'NOT converged'}; last cycle: "
+          f"{last['speed_rpm']:.1f} rpm, {last['torque_nm']:.1f} N m, {last['power_kw']:.1f} kW, "
+          f"bmep {last['bmep_bar']:.2f} bar, bsfc {last['bsfc_g_per_kwh']:.1f} g/kWh, boost "
+          f"{last['boost_bar']:.3f} bar, T/C {last['tc_speed_rpm']:.0f} rpm, rack {last['rack_mm']:.3f} mm "
+          f"({result.wall_s:.1f} s)", file=sys.stderr)
+    for note in result.notes:
+        print(f"bench run: note: {note}", file=sys.stderr)
+    print(out)
+    if args.analyse:
+        return _analyse(out)
+    return 0
+
+
+def _analyse(out: Path) -> int:
+    """Second-law analysis of the run directory, through ``bench analyse`` or sim_core.availability."""
+    import argparse
+    import importlib
+    import importlib.util
+
+    if importlib.util.find_spec("bench.cmd_analyse") is not None:
+        mod = importlib.import_module("bench.cmd_analyse")
+        parser = argparse.ArgumentParser(prog="bench analyse")
+        mod.add_arguments(parser)
+        return int(mod.run(parser.parse_args([str(out)])) or 0)
+    if importlib.util.find_spec("sim_core.availability") is not None:
+        import json
+
+        from sim_core.availability import analyse_run
+        from sim_core.run_io import read_cylinder_records
+
+        records = read_cylinder_records(out)
+        if not records:
+            print("bench run: --analyse: the run recorded no per-degree cycles (record_cycles = 0)",
+                  file=sys.stderr)
+            return 1
+        summary = analyse_run(records.values()).summary()
+        (out / "availability.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+        eng = summary.get("engine", {})
+        for key in ("work_pct", "heat_loss_pct", "irreversibility_pct", "main_irreversibility_share_pct",
+                    "prechamber_heat_loss_share_pct", "throat_flow_availability_pct", "cycle_closure_pct"):
+            if key in eng:
+                print(f"  {key:34s} {eng[key]:8.2f}", file=sys.stderr)
+        return 0
+    print("bench run: --analyse: no second-law analysis available (sim_core.availability is missing)",
+          file=sys.stderr)
+    return 1

@@ -1,0 +1,51 @@
+"""Compute time of the in-process plant per engine cycle (6 cylinders, 1 deg CA output) at 1500 rpm.
+
+Prints milliseconds of compute per engine cycle and the ratio to real time (one cycle at 1500 rpm lasts
+80 ms) for K = 1 and K = 10.  No assertions.  Usage: python benchmarks/bench_plant.py [--cycles N]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from sim_core.scenario_config import load_scenario  # noqa: E402
+from sim_core.scenarios import build_plant  # noqa: E402
+
+SPEED_RPM = 1500.0
+
+
+def measure(block_deg: int, cycles: int, warm: int, repeats: int = 3) -> tuple[float, float]:
+    loaded = load_scenario(Path(__file__).resolve().parent.parent / "config/scenarios/steady.yaml",
+                           [f"speed_rpm={SPEED_RPM}", "load_pct=75", f"block_deg={block_deg}", "record_cycles=1"])
+    plant = build_plant(loaded.engine, loaded.scenario)
+    plant.c.dyno.hold_speed(SPEED_RPM * 3.141592653589793 / 30.0)
+    plant.run_cycles(warm)                     # numba compilation, start-up transient
+    times = []
+    for _ in range(repeats):                   # best of a few: the machine may be shared
+        t0 = time.perf_counter()
+        plant.run_cycles(cycles)
+        times.append((time.perf_counter() - t0) / cycles)
+    dt = min(times)
+    return dt * 1e3, 0.080 / dt
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--cycles", type=int, default=10)
+    ap.add_argument("--warm", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=3, help="report the best of this many timings")
+    args = ap.parse_args()
+    cycle_ms = 60.0 / SPEED_RPM * 2 * 1e3
+    print(f"in-process plant at {SPEED_RPM:.0f} rpm (real time: {cycle_ms:.0f} ms per engine cycle; "
+          f"best of {args.repeats} x {args.cycles} cycles after {args.warm} warm-up, one process)")
+    for k in (1, 10):
+        ms, ratio = measure(k, args.cycles, args.warm, args.repeats)
+        print(f"K = {k:2d} deg: {ms:8.2f} ms compute per engine cycle, {ratio:6.1f} x faster than real time")
+
+
+if __name__ == "__main__":
+    main()
