@@ -75,35 +75,11 @@ def run(args) -> int:
 
 
 def _analyse(out: Path) -> int:
-    """Second-law analysis of the run directory, through ``bench analyse`` or sim_core.availability."""
+    """Second-law analysis of the run directory (``bench analyse``)."""
     import argparse
-    import importlib
-    import importlib.util
 
-    if importlib.util.find_spec("bench.cmd_analyse") is not None:
-        mod = importlib.import_module("bench.cmd_analyse")
-        parser = argparse.ArgumentParser(prog="bench analyse")
-        mod.add_arguments(parser)
-        return int(mod.run(parser.parse_args([str(out)])) or 0)
-    if importlib.util.find_spec("sim_core.availability") is not None:
-        import json
+    from bench import cmd_analyse
 
-        from sim_core.availability import analyse_run
-        from sim_core.run_io import read_cylinder_records
-
-        records = read_cylinder_records(out)
-        if not records:
-            print("bench run: --analyse: the run recorded no per-degree cycles (record_cycles = 0)",
-                  file=sys.stderr)
-            return 1
-        summary = analyse_run(records.values()).summary()
-        (out / "availability.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
-        eng = summary.get("engine", {})
-        for key in ("work_pct", "heat_loss_pct", "irreversibility_pct", "main_irreversibility_share_pct",
-                    "prechamber_heat_loss_share_pct", "throat_flow_availability_pct", "cycle_closure_pct"):
-            if key in eng:
-                print(f"  {key:34s} {eng[key]:8.2f}", file=sys.stderr)
-        return 0
-    print("bench run: --analyse: no second-law analysis available (sim_core.availability is missing)",
-          file=sys.stderr)
-    return 1
+    parser = argparse.ArgumentParser(prog="bench analyse")
+    cmd_analyse.add_arguments(parser)
+    return int(cmd_analyse.run(parser.parse_args([str(out)])) or 0)
