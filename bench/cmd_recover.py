@@ -1,0 +1,31 @@
+"""``bench recover BAG``: restore a bag whose recorder was killed.
+
+Keeps every message of every intact chunk, rewrites a complete ``.mcap`` (summary, indexes) and
+``metadata.yaml`` with the real counts; the damaged original is kept as ``NAME_0.mcap.damaged``.
+"""
+from __future__ import annotations
+
+HELP = "restore a bag whose recorder was killed (complete .mcap + metadata.yaml)"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("bag", metavar="BAG", help="bag folder")
+    p.add_argument("--no-keep-damaged", action="store_true", help="do not keep the damaged original")
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from sim_core.config import ConfigError
+    from ros_pkgs.bag_recover import recover
+
+    if not Path(args.bag).is_dir():
+        raise ConfigError(f"bag folder not found: {args.bag}")
+    try:
+        report = recover(args.bag, keep_damaged=not args.no_keep_damaged)
+    except FileNotFoundError as exc:
+        raise ConfigError(str(exc)) from None
+    state = "was complete" if report["complete"] else f"was damaged ({report['error'] or 'truncated'})"
+    print(f"bench recover: {args.bag} {state}; {report['messages']} messages on {report['topics']} topics kept"
+          + (f"; original kept as {report['damaged_copy']}" if report["damaged_copy"] else ""))
+    return 0

@@ -1,0 +1,184 @@
+"""The ``recorder`` node: raw subscriptions to a topic list or to every topic, written as a rosbag2 bag.
+
+* Discovery: the graph is polled every ``discovery_period_s`` (0.5 s, wall clock); a topic is
+  subscribed when it first has a publisher.  Its type name comes from the graph (the first one if
+  several), its offered QoS profiles and RIHS01 type hash from the publishers' endpoint info (as
+  ``ros2 bag record`` does).  Without a topic list every non-hidden topic is recorded (``--exclude``
+  regexes drop some); a topic whose type is not installed locally is skipped.
+* Subscription QoS (rosbag2's rule): reliable if every publisher offers reliable, else best effort;
+  transient-local if every publisher offers it, else volatile; keep-last ``depth`` (1000, as deep as
+  the lock-step topics, so a burst is not dropped).
+* Messages are never deserialized (``raw=True``): the stored bytes are those received from DDS.
+* Log time = the node's clock at reception: ``/clock`` under ``use_sim_time`` (0 before the first
+  /clock message), system time otherwise.  Publish time = log time (rosbag2 stores the DDS source
+  timestamp, a wall-clock value; we keep wall clock out of the file).
+* Durability: ``BagWriter`` flushes and fsyncs every ``flush_period_s`` (0.5 s) of wall time.
+* Stop: SIGINT/SIGTERM or ``stop()`` close the bag (summary, ``metadata.yaml``); the only stdout
+  output is one summary line at close.
+"""
+from __future__ import annotations
+
+import importlib
+import re
+import signal
+import sys
+import threading
+from pathlib import Path
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from ros_pkgs import bag_format as fmt
+from ros_pkgs.bag_writer import BagWriter
+
+
+def message_class(type_name: str):
+    """The rclpy class of 'pkg/msg/Name', or None when the type is not installed here."""
+    try:
+        pkg, kind, stem = type_name.split("/")
+        return getattr(importlib.import_module(f"{pkg}.{kind}"), stem)
+    except (ValueError, ImportError, AttributeError):
+        return None
+
+
+def qos_to_dict(q) -> dict:
+    """An rclpy QoSProfile (e.g. from the graph) as rosbag2's offered-QoS map."""
+    return fmt.qos_dict(q.history.name.lower(), q.depth, q.reliability.name.lower(),
+                        q.durability.name.lower(), q.deadline.nanoseconds, q.lifespan.nanoseconds,
+                        q.liveliness.name.lower(), q.liveliness_lease_duration.nanoseconds,
+                        q.avoid_ros_namespace_conventions)
+
+
+def subscription_qos(offered: list, depth: int) -> QoSProfile:
+    """rosbag2's adaptation of the request to the publishers' offers (see the module docstring)."""
+    reliable = bool(offered) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
+    latched = bool(offered) and all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+def is_hidden(topic: str) -> bool:
+    return any(part.startswith("_") for part in topic.split("/"))
+
+
+class Recorder(Node):
+    """Records into ``writer`` (a BagWriter). ``topics``: names to record (None = all discovered)."""
+
+    def __init__(self, writer: BagWriter, topics: list[str] | None = None, *, exclude: list[str] = (),
+                 include_hidden: bool = False, depth: int = 1000, discovery_period_s: float = 0.5,
+                 use_sim_time: bool = False, node_name: str = "recorder",
+                 stop_event: threading.Event | None = None):
+        # Only force use_sim_time on: "--ros-args -p use_sim_time:=true" must keep working.
+        overrides = [Parameter("use_sim_time", value=True)] if use_sim_time else []
+        super().__init__(node_name, parameter_overrides=overrides)
+        self.writer = writer
+        self.wanted = None if topics is None else {t if t.startswith("/") else "/" + t for t in topics}
+        self.exclude = [re.compile(p) for p in exclude]
+        self.include_hidden = include_hidden
+        self.depth = depth
+        self.skipped: set[str] = set()
+        self._subs = {}
+        self._stop = stop_event or threading.Event()
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(discovery_period_s, self.discover, clock=steady)
+        self.create_timer(0.1, writer.maybe_flush, clock=steady)
+        self.discover()
+
+    def _selected(self, topic: str) -> bool:
+        if self.wanted is not None:
+            return topic in self.wanted
+        if is_hidden(topic) and not self.include_hidden:
+            return False
+        return not any(p.search(topic) for p in self.exclude)
+
+    def discover(self) -> None:
+        """Subscribe to every selected topic that has publishers and no subscription yet."""
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._subs or topic in self.skipped or not self._selected(topic):
+                continue
+            infos = self.get_publishers_info_by_topic(topic)
+            if not infos:
+                continue
+            type_name = types[0]
+            cls = message_class(type_name)
+            if cls is None:
+                self.skipped.add(topic)
+                self.get_logger().warning(f"not recording {topic}: type {type_name} is not installed")
+                continue
+            offered = [i.qos_profile for i in infos]
+            hashes = {str(i.topic_type_hash) for i in infos if str(i.topic_type_hash).startswith("RIHS01_")}
+            type_hash = hashes.pop() if len(hashes) == 1 else ("" if hashes else fmt.installed_type_hash(type_name))
+            try:
+                definition = fmt.full_definition(type_name)
+            except (FileNotFoundError, ValueError):
+                definition = ""  # rosbag2 leaves it empty too when the .msg files are missing
+            self.writer.add_topic(topic, type_name, [qos_to_dict(q) for q in offered], type_hash, definition)
+            self._subs[topic] = self.create_subscription(
+                cls, topic, lambda data, t=topic: self._on_message(t, data),
+                subscription_qos(offered, self.depth), raw=True)
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        self.writer.write(topic, data, self.get_clock().now().nanoseconds)
+
+    def stop(self) -> None:
+        """Ask the spin loop to end (thread- and signal-safe)."""
+        self._stop.set()
+
+    @property
+    def stopping(self) -> bool:
+        return self._stop.is_set()
+
+
+def make_executor(name: str):
+    if name == "events":
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
+    return rclpy.executors.SingleThreadedExecutor()
+
+
+def run(args, ros_args: list[str] | None = None) -> int:
+    """Record until SIGINT/SIGTERM; print one summary line. Returns the exit code.
+
+    ``args``: the options of ``bench record`` (``bench.cmd_record.add_arguments``)."""
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):  # first: a signal at any later point closes the bag
+        signal.signal(sig, lambda *_: stop.set())
+    meta = dict(kv.split("=", 1) for kv in args.meta)
+    if ros_args is None and getattr(args, "ros_args", None) is not None:
+        ros_args = ["recorder", "--ros-args", *args.ros_args]
+    writer = BagWriter(args.out, run_metadata=meta, flush_period_s=args.flush_period,
+                       canonical=not getattr(args, "no_canonical", False))
+    node = executor = None
+    try:
+        rclpy.init(args=ros_args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        node = Recorder(writer, args.topics, exclude=args.exclude, include_hidden=args.include_hidden,
+                        depth=args.depth, use_sim_time=args.use_sim_time, stop_event=stop)
+        executor = make_executor(getattr(args, "executor", "events"))
+        executor.add_node(node)
+        while not stop.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        if executor is not None:
+            executor.remove_node(node)
+        if node is not None:
+            node.destroy_node()
+        info = writer.close()
+        rclpy.try_shutdown()
+    size = (Path(args.out) / writer.file_name).stat().st_size
+    print(f"recorder: {info['message_count']} messages on {len(info['topics_with_message_count'])} topics "
+          f"-> {args.out} ({size / 1e6:.1f} MB)", flush=True)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m ros_pkgs.recorder`` = ``bench record``."""
+    from bench.cli import main as bench_main
+    return bench_main(["record"] + list(sys.argv[1:] if argv is None else argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
