@@ -28,7 +28,7 @@ def bench(*args, timeout=900, **kw):
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "ramp_bag"
-    proc = bench("up", SCENARIO, "--set", "transient_cycles=2", "--out", str(out), "-q")
+    proc = bench("up", SCENARIO, "--set", "transient_cycles=3", "--out", str(out), "-q")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "LoadRamp: ramp complete" in proc.stderr
     return out, proc
