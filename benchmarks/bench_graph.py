@@ -2,13 +2,15 @@
 
     .venv/bin/python benchmarks/bench_graph.py [--speed-rpm 1180] [--cycles 4 12]
 
-RTF = simulated time / wall time. For the graph, two runs of different length are timed and differenced,
-so that process start-up and DDS discovery cancel out. Prints figures; asserts nothing.
+RTF = simulated time / wall time. For the graph the wall time is the dyno's block exchange (from its
+initial state to its last block, as it logs), so process start-up, JIT warm-up and teardown are excluded.
+Prints figures; asserts nothing.
 """
 from __future__ import annotations
 
 import argparse
 import copy
+import re
 import sys
 import tempfile
 import time
@@ -39,7 +41,7 @@ def in_process_rtf(plant, cycles: int) -> tuple[float, float]:
     return sim / wall, wall / cycles * 1e3
 
 
-def graph_wall(plant, cycles: int, record: bool, tmp: Path) -> tuple[float, float]:
+def graph_wall(plant, cycles: int, record: bool, tmp: Path, single: bool = False) -> tuple[float, float, float]:
     from ros_pkgs import launcher, topics
     from sim_core import snapshot
 
@@ -52,35 +54,38 @@ def graph_wall(plant, cycles: int, record: bool, tmp: Path) -> tuple[float, floa
         observers = {t: 1 for t in physical}
         extra = [([sys.executable, "-m", "ros_pkgs.recorder", "--out", str(run_dir / "bag"), "--use-sim-time",
                    "--topics", *physical, topics.CLOCK], "recorder")]
-    run = launcher.launch_graph(snap, n_blocks, observers=observers, extra=extra, log_dir=run_dir)
+    run = launcher.launch_graph(snap, n_blocks, observers=observers, extra=extra, log_dir=run_dir,
+                                single_process=single)
     if not run.ok:
         raise RuntimeError({n: run.stderr[n][-500:] for n, rc in run.returncodes.items() if rc})
+    log = run.stderr["physics" if single else "dyno"]
+    wall = float(re.search(r"lockstep: dyno \d+ blocks in ([0-9.]+) s", log).group(1))
     # simulated duration of the run: the in-process reference gives it exactly (same schedule)
     ref = copy.deepcopy(plant)
     t0 = float(ref.prev.shaft.time_s[-1])
     ref.run_blocks(n_blocks)
-    return run.wall_s, float(ref.prev.shaft.time_s[-1]) - t0
+    return wall, float(ref.prev.shaft.time_s[-1]) - t0, run.wall_s
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speed-rpm", type=float, default=1180.0)
     ap.add_argument("--load-pct", type=float, default=75.0)
-    ap.add_argument("--cycles", type=int, nargs=2, default=(3, 9), metavar=("SHORT", "LONG"))
+    ap.add_argument("--cycles", type=int, default=8, help="engine cycles on the graph")
     ap.add_argument("--blocks", type=int, nargs="+", default=(10, 1), metavar="K")
     args = ap.parse_args()
     print(f"real-time factor at {args.speed_rpm:g} rpm, {args.load_pct:g} % load (simulated s / wall s)")
     with tempfile.TemporaryDirectory() as tmp:
         for K in args.blocks:
             plant = plant_at(args.speed_rpm, args.load_pct, K)
-            rtf, ms = in_process_rtf(plant, args.cycles[1])
-            print(f"  K = {K:2d}  in-process            RTF {rtf:7.2f}   ({ms:6.1f} ms per engine cycle)", flush=True)
-            for record in (True,):
-                (w1, s1), (w2, s2) = (graph_wall(plant, c, record, Path(tmp)) for c in args.cycles)
-                rtf_g = (s2 - s1) / (w2 - w1)
-                print(f"  K = {K:2d}  graph, 9 processes{' + recorder' if record else ''}  RTF {rtf_g:7.2f}   "
-                      f"({(w2 - w1) / (args.cycles[1] - args.cycles[0]) * 1e3:6.1f} ms per engine cycle; "
-                      f"start-up {w1 - s1 / rtf_g:4.1f} s)", flush=True)
+            rtf, ms = in_process_rtf(plant, args.cycles)
+            print(f"  K = {K:2d}  {'in-process (sim_core.plant)':29s} RTF {rtf:7.2f}   ({ms:6.1f} ms per engine cycle)",
+                  flush=True)
+            for single, record in ((False, False), (False, True), (True, True)):
+                wall, sim, total = graph_wall(plant, args.cycles, record, Path(tmp), single)
+                what = ("graph, 1 process " if single else "graph, 9 processes") + (" + recorder" if record else "")
+                print(f"  K = {K:2d}  {what:29s} RTF {sim / wall:7.2f}   ({wall / args.cycles * 1e3:6.1f} ms per "
+                      f"engine cycle; whole launch {total:4.1f} s)", flush=True)
 
 
 if __name__ == "__main__":

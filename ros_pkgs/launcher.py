@@ -90,6 +90,7 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
         procs[name] = subprocess.Popen(cmd, env=env, stdout=logs[name], stderr=subprocess.STDOUT,
                                        start_new_session=True)
 
+    extra = list(extra)
     for cmd, name in extra:
         start(name, cmd)
     plan = []
@@ -123,6 +124,10 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
         physics = ["physics"] if single_process else [name for _, name, _ in PHYSICS_NODES]
         deadline = t0 + timeout_s
         while any(procs[n].poll() is None for n in physics) and time.monotonic() < deadline:
+            dead = [n for _, n in extra if procs[n].poll() not in (None, 0)]
+            if dead:  # an observer died (bad parameters, a crash): the physics would wait for it in vain
+                print(f"launcher: {', '.join(dead)} exited early; stopping the graph", file=sys.stderr)
+                break
             if any(procs[n].poll() not in (None, 0) for n in physics):
                 # a fault: give the partners time to report it, then end the run
                 end = time.monotonic() + 8.0

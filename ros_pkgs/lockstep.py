@@ -22,6 +22,8 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from ros_pkgs.cdr_codec import read_header
+
 LOCKSTEP_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.VOLATILE)
 DIAGNOSTICS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -62,6 +64,7 @@ class LockstepNode(Node):
         self._outputs: dict[str, object] = {}
         self._diag = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self.blocks_done = 0  # published block index of our latest output
+        self.started_at = self.finished_at = None  # wall clock (monotonic) of the initial state, last block
         self.started = False
         self.finished = False
         self.error: LockstepError | None = None
@@ -74,9 +77,11 @@ class LockstepNode(Node):
 
     # --- declaration -------------------------------------------------------------------------------
     def add_input(self, topic: str, msg_cls: type) -> None:
+        """Subscribe raw to a block topic: ``advance_msgs`` gets the CDR bytes (decode with cdr_codec)."""
         inp = _Input(topic, msg_cls)
         self._inputs[topic] = inp
-        self.create_subscription(msg_cls, topic, lambda msg, i=inp: self._on_message(i, msg), LOCKSTEP_QOS)
+        self.create_subscription(msg_cls, topic, lambda raw, i=inp: self._on_message(i, raw), LOCKSTEP_QOS,
+                                 raw=True)
 
     def follow_bench_status(self, topic: str, msg_cls: type, qos: QoSProfile) -> None:
         """Finish cleanly when the bench status says STOPPED (a stop request or the end of the run)."""
@@ -97,11 +102,11 @@ class LockstepNode(Node):
 
     # --- to implement ------------------------------------------------------------------------------
     def initial_msgs(self) -> dict[str, object]:
-        """Messages (topic -> msg or list of msgs) of the initial state, block index 0."""
+        """Messages (topic -> msg, CDR bytes, or a list of them) of the initial state, block index 0."""
         raise NotImplementedError
 
-    def advance_msgs(self, block_index: int, inputs: dict[str, object]) -> dict[str, object]:
-        """Messages of block ``block_index`` (>= 1) from the inputs of block ``block_index - 1``."""
+    def advance_msgs(self, block_index: int, inputs: dict[str, bytes]) -> dict[str, object]:
+        """Messages of block ``block_index`` (>= 1) from the inputs (CDR bytes) of block ``block_index - 1``."""
         raise NotImplementedError
 
     # --- machinery ---------------------------------------------------------------------------------
@@ -138,15 +143,15 @@ class LockstepNode(Node):
         self._diag.publish(arr)
         self.get_logger().error(text)
 
-    def _on_message(self, inp: _Input, msg) -> None:
-        index = msg.header.block_index
+    def _on_message(self, inp: _Input, raw: bytes) -> None:
+        index = read_header(raw).block_index
         expected = inp.last_index + 1
         if index != expected:
             self._fail(f"out-of-order block on {inp.topic}: got block {index}, expected {expected}"
                        f" (from {inp.publisher_names})", inp.topic)
             return
         inp.last_index = index
-        inp.pending[index] = msg
+        inp.pending[index] = raw
         self._try_advance()
 
     def _try_advance(self) -> None:
@@ -161,6 +166,7 @@ class LockstepNode(Node):
             if (self.stop_after_blocks and self.blocks_done >= self.stop_after_blocks) or (
                     self._stop_at is not None and self.blocks_done >= self._stop_at):
                 self.finished = True
+                self.finished_at = time.monotonic()
 
     def _check_health(self) -> None:
         if self.error is not None or self.finished:
@@ -170,17 +176,19 @@ class LockstepNode(Node):
         if self.finished or self.error is not None:
             return
         for inp in self._inputs.values():
-            infos = self.get_publishers_info_by_topic(inp.topic)
-            if infos:
-                inp.publisher_seen = True
-                inp.publisher_names = ", ".join(sorted(i.node_name for i in infos))
-            elif inp.publisher_seen and self.started and self.blocks_done not in inp.pending:
+            if not inp.publisher_seen:  # names once (for error messages), then the cheap count
+                infos = self.get_publishers_info_by_topic(inp.topic)
+                if infos:
+                    inp.publisher_seen = True
+                    inp.publisher_names = ", ".join(sorted(i.node_name for i in infos))
+            elif self.count_publishers(inp.topic) == 0 and self.started and self.blocks_done not in inp.pending:
                 self._fail(f"input {inp.topic} lost its publisher ({inp.publisher_names}): it stopped or died",
                            inp.topic)
                 return
         if not self.started:
             if self._ready_to_start():
                 self.started = True
+                self.started_at = time.monotonic()
                 self._publish(self.initial_msgs())
                 self._last_progress = now
                 self._try_advance()

@@ -15,6 +15,7 @@ from bench_msgs.msg import AvailabilityCycle, AvailabilityRates, AvailabilityTer
 from rclpy.node import Node
 
 from ros_pkgs import convert, topics
+from ros_pkgs.cdr_codec import RecordCodec, read_header
 from ros_pkgs.lockstep import LOCKSTEP_QOS, GatedPublisher, expected_counts, spin_observer
 from sim_core.availability import AvailabilityAnalyser
 from sim_core.records import CylinderOutput
@@ -74,22 +75,29 @@ class AnalyserNode(Node):
         self.cycle_pub = GatedPublisher(self.create_publisher(AvailabilityCycle, topics.ANALYSER_CYCLE, LOCKSTEP_QOS),
                                      expected.get(topics.ANALYSER_CYCLE, 0))
         self.create_timer(0.1, lambda: [g.poll() for g in (self.rates_pub, self.cycle_pub)])
+        self.codec = RecordCodec(CylinderOutput, CylinderState)
         for i, topic in enumerate(topics.CYLINDERS, 1):
-            self.create_subscription(CylinderState, topic, lambda m, i=i: self.on_block(i, m), LOCKSTEP_QOS)
+            self.create_subscription(CylinderState, topic, lambda raw, i=i: self.on_block(i, raw), LOCKSTEP_QOS,
+                                     raw=True)
 
-    def on_block(self, index: int, msg: CylinderState) -> None:
-        record = convert.msgs_to_record(CylinderOutput, msg, cylinder=index)
-        if msg.header.block_index == 0:
+    def on_block(self, index: int, raw: bytes) -> None:
+        record = self.codec.decode(raw)
+        header = read_header(raw)
+        if header.block_index == 0:
             self.analysers[index].reset(record)
             return
         rates, cycles = self.analysers[index].feed(record)
+        stamp = convert.time_msg(header.stamp_s)
         if rates is not None:
-            out = AvailabilityRates(header=msg.header, cylinder=index)
+            out = AvailabilityRates(cylinder=index)
+            out.header.stamp = stamp
+            out.header.block_index, out.header.start_deg, out.header.n_deg = (header.block_index, header.start_deg,
+                                                                              header.n_deg)
             out.crank_angle_deg = _seq(rates.crank_angle_deg)
             out.main, out.pre, out.cylinder_total = rates_msgs(rates)
             self.rates_pub.publish(out)
         for result in cycles:
-            self.cycle_pub.publish(cycle_msg(result, msg.header.stamp))
+            self.cycle_pub.publish(cycle_msg(result, stamp))
 
 
 def main(argv=None) -> int:

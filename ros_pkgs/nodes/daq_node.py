@@ -17,11 +17,11 @@ from rclpy.node import Node
 from ros_pkgs import convert, topics
 from ros_pkgs.daq_drivers import load_driver
 from ros_pkgs.lockstep import LOCKSTEP_QOS, GatedPublisher, expected_counts, spin_observer
-from ros_pkgs.nodes.cylinder_node import pump_record
+from ros_pkgs.cdr_codec import RecordCodec, read_header
 from sim_core.cycle_summary import summarize_cycle
 from sim_core.dyno import Dyno
 from sim_core.engine_config import EngineConfig
-from sim_core.records import AirPathOutput, CylinderOutput, ShaftOutput
+from sim_core.records import AirPathOutput, CylinderOutput, PumpOutput, ShaftOutput
 
 PARTS = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.PUMP: PumpState, topics.AIRPATH: AirPathState,
          **{t: CylinderState for t in topics.CYLINDERS}}
@@ -51,33 +51,37 @@ class DaqNode(Node):
                                         expected.get(topics.DAQ_CYCLE, 0))
         self.blocks: dict[int, dict] = {}
         self.create_timer(0.1, lambda: [g.poll() for g in (self.crank_pub, self.time_pub, self.cycle_pub)])
+        self.codecs = {"shaft": RecordCodec(ShaftOutput, ShaftState, BrakeState), "pump": RecordCodec(PumpOutput, PumpState),
+                       "air": RecordCodec(AirPathOutput, AirPathState), "cyl": RecordCodec(CylinderOutput, CylinderState)}
         for topic, cls in PARTS.items():
-            self.create_subscription(cls, topic, lambda m, t=topic: self.on_part(t, m), LOCKSTEP_QOS)
+            self.create_subscription(cls, topic, lambda raw, t=topic: self.on_part(t, raw), LOCKSTEP_QOS, raw=True)
 
-    def on_part(self, topic: str, msg) -> None:
-        b = msg.header.block_index
+    def on_part(self, topic: str, raw: bytes) -> None:
+        header = read_header(raw)
+        b = header.block_index
         parts = self.blocks.setdefault(b, {})
-        parts[topic] = msg
+        parts[topic] = raw
         if len(parts) < len(PARTS):
             return
         del self.blocks[b]
         if b == 0:
-            self._cycle_start_s = convert.time_seconds(msg.header.stamp)
+            self._cycle_start_s = header.stamp_s
             self.driver.configure({"start_time_s": self._cycle_start_s, "file": self.get_parameter("file").value})
             return
+        c = self.codecs
         physical = {
-            "shaft": convert.msgs_to_record(ShaftOutput, parts[topics.SHAFT], parts[topics.BRAKE]),
-            "pump": pump_record(parts[topics.PUMP]),
-            "air": convert.msgs_to_record(AirPathOutput, parts[topics.AIRPATH]),
-            "cylinders": [convert.msgs_to_record(CylinderOutput, parts[t], cylinder=i)
-                          for i, t in enumerate(topics.CYLINDERS, 1)],
+            "shaft": c["shaft"].decode(parts[topics.SHAFT], parts[topics.BRAKE]),
+            "pump": c["pump"].decode(parts[topics.PUMP]),
+            "air": c["air"].decode(parts[topics.AIRPATH]),
+            "cylinders": [c["cyl"].decode(parts[t]) for t in topics.CYLINDERS],
         }
-        header = parts[topics.SHAFT].header
+        header = read_header(parts[topics.SHAFT])
         self._add_to_cycle(header, physical)
         for kind, ch in self.driver.read(float(physical["shaft"].time_s[-1]), physical):
             if kind == "crank":
-                out = DaqCrankChannels(header=header, driver=self.driver.name, names=list(ch.names),
-                                       units=list(ch.units))
+                out = DaqCrankChannels(driver=self.driver.name, names=list(ch.names), units=list(ch.units))
+                convert.fill_header(out, None, header.stamp_s)
+                out.header.block_index, out.header.start_deg, out.header.n_deg = b, header.start_deg, header.n_deg
                 out.crank_angle_deg = convert._to_seq(ch.axis)
             else:
                 out = DaqTimeChannels(stamp=convert.time_msg(float(ch.axis[-1])), driver=self.driver.name,

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from bench_msgs.action import LoadRamp
 from bench_msgs.msg import BenchStatus, BrakeState, CylinderState, ShaftState
 from bench_msgs.srv import Hold, Stop
@@ -15,9 +17,12 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from ros_pkgs import convert, topics
+from ros_pkgs.cdr_codec import RecordCodec
 from ros_pkgs.nodes.physics_node import PhysicsNode
 from sim_core import schedule
-from sim_core.records import CylinderOutput
+from sim_core.records import CylinderOutput, ShaftOutput
+
+TORQUE_FIELDS = ("gas_torque_nm", "inertia_torque_nm", "friction_torque_nm")
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RPM_PER_RAD_S = 30.0 / math.pi
@@ -38,6 +43,8 @@ class DynoNode(PhysicsNode):
         super().__init__("dyno", **kwargs)
         self.declare_parameter("scenario", "")
         self.dyno = self.snap.components.dyno
+        self.codec = RecordCodec(ShaftOutput, ShaftState, BrakeState)
+        self.cyl = RecordCodec(CylinderOutput, CylinderState)
         self.add_output(topics.SHAFT, ShaftState)
         self.add_output(topics.BRAKE, BrakeState)
         self.clock_pub = self.add_output(topics.CLOCK, Clock, QoSProfile(depth=10))
@@ -59,14 +66,11 @@ class DynoNode(PhysicsNode):
 
     # ---- messages -----------------------------------------------------------------------------------
     def _msgs(self, shaft, block_index: int, start_time_s: float) -> dict:
-        s, b = ShaftState(), BrakeState()
-        convert.record_to_msgs(shaft, s, b)
-        w = shaft.speed_rad_s
-        b.load_pct = [100.0 * self.dyno.load_fraction(kl, wi) for kl, wi in zip(shaft.load_coefficient_nm_s2, w)]
-        self.header(s, block_index, start_time_s)
-        self.header(b, block_index, start_time_s)
+        load_pct = np.array([100.0 * self.dyno.load_fraction(k, w)
+                             for k, w in zip(shaft.load_coefficient_nm_s2, shaft.speed_rad_s)])
+        s_raw, b_raw = self.codec.encode(shaft, self.header(block_index, start_time_s), load_pct=load_pct)
         end = convert.time_msg(float(shaft.time_s[-1]))
-        return {topics.SHAFT: s, topics.BRAKE: b, topics.CLOCK: Clock(clock=end),
+        return {topics.SHAFT: s_raw, topics.BRAKE: b_raw, topics.CLOCK: Clock(clock=end),
                 topics.STATUS: self._status(shaft, block_index)}
 
     def _status(self, shaft, block_index: int) -> BenchStatus:
@@ -83,8 +87,7 @@ class DynoNode(PhysicsNode):
     def advance_msgs(self, block_index, inputs):
         t_start = float(self._last_shaft.time_s[-1])
         self._apply_commands(t_start)
-        cylinders = [convert.msgs_to_record(CylinderOutput, inputs[t], cylinder=i + 1)
-                     for i, t in enumerate(topics.CYLINDERS)]
+        cylinders = [self.cyl.decode(inputs[t], fields=TORQUE_FIELDS) for t in topics.CYLINDERS]
         shaft = schedule.step_dyno(self.dyno, self.window(block_index), cylinders)
         self._last_shaft = shaft
         msgs = self._msgs(shaft, block_index, t_start)

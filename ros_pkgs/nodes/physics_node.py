@@ -1,9 +1,7 @@
 """Common part of the physics nodes: the plant snapshot they start from and the block bookkeeping."""
 from __future__ import annotations
 
-import numpy as np
-
-from ros_pkgs import convert
+from ros_pkgs.cdr_codec import Header
 from ros_pkgs.lockstep import LockstepNode
 from sim_core import snapshot as snapshots
 from sim_core.records import BlockWindow
@@ -35,14 +33,9 @@ class PhysicsNode(LockstepNode):
         k = self.k0 + block_index - 1
         return BlockWindow(k, k * self.K, self.K)
 
-    def header(self, msg, block_index: int, start_time_s: float) -> None:
+    def header(self, block_index: int, start_time_s: float) -> Header:
+        """BlockHeader of published block ``block_index`` (0 = this run's initial state)."""
         if block_index == 0:
-            convert.fill_header(msg, None, start_time_s)
-            msg.header.start_deg = self.k0 * self.K
-        else:
-            convert.fill_header(msg, self.window(block_index), start_time_s)
-            msg.header.block_index = block_index  # counted from this run's initial state
-
-    @staticmethod
-    def array(seq) -> np.ndarray:
-        return np.frombuffer(seq, dtype=np.float64)
+            return Header.make(0, self.k0 * self.K, 0, start_time_s)
+        w = self.window(block_index)
+        return Header.make(block_index, w.start_deg, w.n_deg, start_time_s)

@@ -6,6 +6,7 @@ fault (the message names the topic and partner), 2 on bad parameters.
 from __future__ import annotations
 
 import sys
+import time
 
 import rclpy
 
@@ -49,6 +50,10 @@ def main(argv: list[str] | None = None) -> int:
     code = 0
     try:
         spin_until_done(node)
+        if node.started_at is not None and node.finished_at is not None:
+            # wall time of the block exchange itself (start-up and teardown excluded), for benchmarks
+            print(f"lockstep: {node.get_name()} {node.blocks_done} blocks in "
+                  f"{node.finished_at - node.started_at:.3f} s (process CPU {time.process_time():.2f} s)", flush=True)
     except LockstepError as exc:
         print(f"error: {exc}", file=sys.stderr, flush=True)
         code = 3

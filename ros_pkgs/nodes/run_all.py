@@ -42,6 +42,10 @@ def main(argv: list[str] | None = None) -> int:
         while not stop and not all(n.finished or n.error for n in nodes):
             executor.spin_once(timeout_sec=0.1)
         for n in nodes:
+            if n.started_at is not None and n.finished_at is not None:
+                print(f"lockstep: {n.get_name()} {n.blocks_done} blocks in {n.finished_at - n.started_at:.3f} s",
+                      flush=True)
+        for n in nodes:
             if n.error is not None:
                 print(f"error: {n.error}", file=sys.stderr, flush=True)
                 code = 3

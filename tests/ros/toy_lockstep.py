@@ -4,6 +4,7 @@ import sys
 
 import rclpy
 from bench_msgs.msg import ShaftState
+from rclpy.serialization import deserialize_message
 
 from ros_pkgs.convert import fill_header
 from ros_pkgs.lockstep import LockstepNode, spin_until_done
@@ -35,7 +36,7 @@ class ToyNode(LockstepNode):
         return {f"/toy/{self.me}": self._msg(None, 0.0)}
 
     def advance_msgs(self, block_index, inputs):
-        partner = inputs[f"/toy/{PARTNER[self.me]}"].speed_rad_s[0]
+        partner = deserialize_message(inputs[f"/toy/{PARTNER[self.me]}"], ShaftState).speed_rad_s[0]
         value = partner + STEP[self.me]
         self.values.append(value)
         return {f"/toy/{self.me}": self._msg(BlockWindow(block_index - 1, block_index - 1, 1), value)}
