@@ -1,7 +1,7 @@
 """Compute time of the in-process plant per engine cycle (6 cylinders, 1 deg CA output) at 1500 rpm.
 
 Prints milliseconds of compute per engine cycle and the ratio to real time (one cycle at 1500 rpm lasts
-80 ms) for K = 1 and K = 10.  No assertions.  Usage: python benchmarks/bench_plant.py [--cycles N]
+80 ms) for K = 1, 10, 60 and 720 (--blocks).  No assertions.  Usage: python benchmarks/bench_plant.py [--cycles N]
 """
 from __future__ import annotations
 
@@ -38,11 +38,13 @@ def main() -> None:
     ap.add_argument("--cycles", type=int, default=10)
     ap.add_argument("--warm", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=3, help="report the best of this many timings")
+    ap.add_argument("--blocks", type=int, nargs="+", default=(1, 10, 60, 720), metavar="K",
+                    help="block sizes to time (deg)")
     args = ap.parse_args()
     cycle_ms = 60.0 / SPEED_RPM * 2 * 1e3
     print(f"in-process plant at {SPEED_RPM:.0f} rpm (real time: {cycle_ms:.0f} ms per engine cycle; "
           f"best of {args.repeats} x {args.cycles} cycles after {args.warm} warm-up, one process)")
-    for k in (1, 10):
+    for k in args.blocks:
         ms, ratio = measure(k, args.cycles, args.warm, args.repeats)
         print(f"K = {k:2d} deg: {ms:8.2f} ms compute per engine cycle, {ratio:6.1f} x faster than real time")
 

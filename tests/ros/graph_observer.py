@@ -2,14 +2,15 @@
 import threading
 
 import rclpy
-from bench_msgs.msg import AirPathState, BrakeState, CylinderState, PumpState, ShaftState
+from bench_msgs.msg import AirPathState, AvailabilityRates, BrakeState, CylinderState, PumpState, ShaftState
 from rclpy.node import Node
 
 from ros_pkgs import topics
 from ros_pkgs.lockstep import LOCKSTEP_QOS, make_executor
 
 TYPES = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.AIRPATH: AirPathState,
-         topics.PUMP: PumpState, **{t: CylinderState for t in topics.CYLINDERS}}
+         topics.PUMP: PumpState, **{t: CylinderState for t in topics.CYLINDERS},
+         topics.ANALYSER_RATES: AvailabilityRates}
 
 
 class GraphObserver:
@@ -24,7 +25,7 @@ class GraphObserver:
         self.thread = threading.Thread(target=self._spin, daemon=True)
 
     # one subscriber on each lock-step topic, for launch_graph(observers=...)
-    observers = {t: 1 for t in TYPES if t != topics.BRAKE}
+    observers = {t: 1 for t in TYPES if t not in (topics.BRAKE, topics.ANALYSER_RATES)}
 
     def _spin(self):
         while not self._stop.is_set():

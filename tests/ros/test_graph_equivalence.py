@@ -1,6 +1,8 @@
-"""The node graph (each node its own process, real DDS) reproduces the in-process plant bit for bit."""
+"""The node graph (each node its own process, real DDS) reproduces the in-process plant bit for bit: every
+physical block record, and the availability terms of the analyser node."""
 import copy
 import dataclasses
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -42,11 +44,17 @@ def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
     reference = copy.deepcopy(plant)
     n_blocks = cycles * 720 // block_deg
     outs = [reference.step() for _ in range(n_blocks)]
+    # the analyser node runs in the graph too; it holds its output until our observer listens
+    analyser = ([sys.executable, "-m", "ros_pkgs.nodes.analyser_node", "--ros-args", "-p",
+                 f"expected_subscribers:=['{topics.ANALYSER_RATES}=1']"], "analyser")
+    observers = dict(GraphObserver.observers)
+    for t in topics.CYLINDERS:
+        observers[t] += 1
     rclpy.init()
     try:
         with GraphObserver() as obs:
-            run = launch_graph(snap_path, n_blocks, observers=GraphObserver.observers, log_dir=tmp_path,
-                               single_process=single)
+            run = launch_graph(snap_path, n_blocks, observers=observers, log_dir=tmp_path,
+                               single_process=single, extra=[analyser])
     finally:
         rclpy.shutdown()
     assert run.ok, {n: (rc, run.stderr[n][-2000:]) for n, rc in run.returncodes.items() if rc}
@@ -65,3 +73,22 @@ def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
         pump = obs.msgs[topics.PUMP][b + 1]
         np.testing.assert_array_equal(np.frombuffer(pump.rack_mm), want.pump.rack_mm, err_msg=f"block {b} rack")
         assert [convert.msg_to_command(c) for c in pump.commands] == list(want.pump.commands), f"block {b}"
+
+    # availability terms: the graph's analyser node == sim_core.availability on the in-process records
+    from sim_core.availability import AvailabilityAnalyser
+
+    got = {}
+    for m in obs.msgs[topics.ANALYSER_RATES]:
+        got.setdefault(m.cylinder, []).append(m)
+    for i in range(6):
+        ref = AvailabilityAnalyser(initial=plant.prev.cylinders[i])
+        msgs = got[i + 1]
+        assert len(msgs) == n_blocks, f"cylinder {i + 1}: {len(msgs)} rate blocks"
+        for b, msg in enumerate(msgs):
+            rates, _ = ref.feed(outs[b].cylinders[i])
+            for name in ("work", "heat", "fuel", "control_volume", "irreversibility", "irreversibility_entropy"):
+                np.testing.assert_array_equal(np.frombuffer(getattr(msg.main, f"{name}_j")), getattr(rates.main, name),
+                                              err_msg=f"cylinder {i + 1} block {b} main.{name}")
+                np.testing.assert_array_equal(np.frombuffer(getattr(msg.pre, f"{name}_j")), getattr(rates.pre, name),
+                                              err_msg=f"cylinder {i + 1} block {b} pre.{name}")
+            np.testing.assert_array_equal(np.frombuffer(msg.main.throat_flow_j), rates.throat_flow)
