@@ -43,6 +43,8 @@ def run(args) -> int:
     result = bench_up(loaded, path.stem, quiet=args.quiet, record=not args.no_record, bag=args.out,
                       cycles=args.cycles, ramp=not args.no_ramp,
                       single_process=args.single_process)
+    if result.graph.interrupted:
+        print("bench up: interrupted: every node was stopped", file=sys.stderr)
     failed = {n: rc for n, rc in result.graph.returncodes.items() if rc not in (0, -2, 130)}
     for name in failed:
         print(f"bench up: node {name} exited with {failed[name]}; its log: {result.run_dir / (name + '.log')}",
@@ -50,4 +52,4 @@ def run(args) -> int:
         print("  " + "\n  ".join(result.graph.stderr[name].strip().splitlines()[-5:]), file=sys.stderr)
     if not args.no_record:
         print_report(result.bag)
-    return 1 if failed else 0
+    return 1 if failed else (130 if result.graph.interrupted else 0)

@@ -16,7 +16,7 @@ from builtin_interfaces.msg import Time
 from sim_core.records import N_SPECIES, BlockWindow, InjectionCommand
 
 
-def _to_seq(values: np.ndarray, typecode: str = "d") -> array.array:
+def to_seq(values: np.ndarray, typecode: str = "d") -> array.array:
     out = array.array(typecode)
     out.frombytes(np.ascontiguousarray(values, dtype=np.float64 if typecode == "d" else np.int32).tobytes())
     return out
@@ -71,7 +71,7 @@ def record_to_msgs(record, *msgs) -> None:
             target = _target(msg, f.name)
             if target is not None:
                 typecode = "i" if value.dtype.kind in "iu" else "d"
-                setattr(target[0], target[1], _to_seq(value.reshape(-1), typecode))
+                setattr(target[0], target[1], to_seq(value.reshape(-1), typecode))
                 break
         else:
             raise KeyError(f"record field {type(record).__name__}.{f.name} has no message field")

@@ -47,6 +47,7 @@ class GraphRun:
     returncodes: dict
     stderr: dict
     wall_s: float
+    interrupted: bool = False
 
     @property
     def ok(self) -> bool:
@@ -123,7 +124,7 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
     try:
         physics = ["physics"] if single_process else [name for _, name, _ in PHYSICS_NODES]
         deadline = t0 + timeout_s
-        while any(procs[n].poll() is None for n in physics) and time.monotonic() < deadline:
+        while any(procs[n].poll() is None for n in physics) and time.monotonic() < deadline and not interrupted:
             dead = [n for _, n in extra if procs[n].poll() not in (None, 0)]
             if dead:  # an observer died (bad parameters, a crash): the physics would wait for it in vain
                 print(f"launcher: {', '.join(dead)} exited early; stopping the graph", file=sys.stderr)
@@ -138,14 +139,15 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
                 on_tick()
             else:
                 time.sleep(0.05)
-        stop_all()  # observers (and anything left) get SIGINT: they close their files
+    finally:
+        # observers (and anything left, also after an error here) get SIGINT: they close their files
+        stop_all()
         for proc in procs.values():
             try:
                 proc.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
-    finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
     out = {}
@@ -153,4 +155,4 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
         f.seek(0)
         out[name] = f.read()
         f.close()
-    return GraphRun({n: p.returncode for n, p in procs.items()}, out, time.monotonic() - t0)
+    return GraphRun({n: p.returncode for n, p in procs.items()}, out, time.monotonic() - t0, bool(interrupted))

@@ -215,14 +215,15 @@ def make_executor(kind: str = "events"):
     return rclpy.executors.SingleThreadedExecutor()
 
 
-def spin_until_done(node: LockstepNode, executor=None, extra_nodes=()) -> None:
-    """Spin ``node`` (and ``extra_nodes``) until it finishes its blocks; raise its LockstepError if it fails."""
+def spin_until_done(node: LockstepNode, executor=None, extra_nodes=(), stop=lambda: False) -> None:
+    """Spin ``node`` (and ``extra_nodes``) until it finishes its blocks or ``stop()`` says so (a signal);
+    raise its LockstepError if it fails."""
     executor = executor or make_executor()
     executor.add_node(node)
     for other in extra_nodes:
         executor.add_node(other)
     try:
-        while not node.finished and node.error is None:
+        while not node.finished and node.error is None and not stop():
             executor.spin_once(timeout_sec=0.1)
     finally:
         # on a fault, give the recorder a moment for our last messages but do not wait for a dead partner

@@ -24,7 +24,7 @@ TERM_FIELDS = ("work", "heat", "fuel", "control_volume", "irreversibility", "irr
 
 
 def _seq(a) -> list:
-    return convert._to_seq(np.asarray(a, dtype=np.float64).reshape(-1))
+    return convert.to_seq(np.asarray(a, dtype=np.float64).reshape(-1))
 
 
 def terms_msg(chamber, intake, exhaust, throat) -> AvailabilityTerms:

@@ -82,12 +82,12 @@ class DaqNode(Node):
                 out = DaqCrankChannels(driver=self.driver.name, names=list(ch.names), units=list(ch.units))
                 convert.fill_header(out, None, header.stamp_s)
                 out.header.block_index, out.header.start_deg, out.header.n_deg = b, header.start_deg, header.n_deg
-                out.crank_angle_deg = convert._to_seq(ch.axis)
+                out.crank_angle_deg = convert.to_seq(ch.axis)
             else:
                 out = DaqTimeChannels(stamp=convert.time_msg(float(ch.axis[-1])), driver=self.driver.name,
                                       names=list(ch.names), units=list(ch.units))
-                out.time_s = convert._to_seq(ch.axis)
-            out.values = convert._to_seq(ch.values.reshape(-1))
+                out.time_s = convert.to_seq(ch.axis)
+            out.values = convert.to_seq(ch.values.reshape(-1))
             (self.crank_pub if kind == "crank" else self.time_pub).publish(out)
 
     def _add_to_cycle(self, header, physical) -> None:

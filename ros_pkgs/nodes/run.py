@@ -5,6 +5,7 @@ fault (the message names the topic and partner), 2 on bad parameters.
 """
 from __future__ import annotations
 
+import signal
 import sys
 import time
 
@@ -33,7 +34,11 @@ def main(argv: list[str] | None = None) -> int:
     if len(args) < 2:
         print("usage: python -m ros_pkgs.nodes.run KIND [--ros-args ...]", file=sys.stderr)
         return 2
-    rclpy.init(args=argv)
+    # our own signal handling: Ctrl-C / SIGTERM end the spin loop, the node flushes and exits 130
+    rclpy.init(args=argv, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.append(1))
     try:
         node = node_class(args[1])()
     except (ValueError, FileNotFoundError) as exc:
@@ -49,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
         node.follow_bench_status(topics.STATUS, BenchStatus, LATCHED)
     code = 0
     try:
-        spin_until_done(node)
+        spin_until_done(node, stop=lambda: bool(stop))
         if node.started_at is not None and node.finished_at is not None:
             # wall time of the block exchange itself (start-up and teardown excluded), for benchmarks
             print(f"lockstep: {node.get_name()} {node.blocks_done} blocks in "
@@ -57,12 +62,10 @@ def main(argv: list[str] | None = None) -> int:
     except LockstepError as exc:
         print(f"error: {exc}", file=sys.stderr, flush=True)
         code = 3
-    except KeyboardInterrupt:
-        code = 130
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-    return code
+    return 130 if stop and code == 0 else code
 
 
 if __name__ == "__main__":

@@ -215,3 +215,30 @@ def test_kill_of_a_physics_node_stops_the_others_naming_it(tmp_path):
         assert [m.header.block_index for m in msgs] == list(range(len(msgs))), topic
     # the survivors could advance at most one block past the dead cylinder's last one
     assert len(data[topics.SHAFT]) - len(data[topics.CYLINDERS[2]]) <= 1
+
+
+def test_ctrl_c_stops_every_node_cleanly_and_closes_the_bag(tmp_path):
+    import rclpy
+    from rclpy.node import Node
+
+    proc, bag_dir = _up_in_background(tmp_path, "--cycles", "400")
+    rclpy.init()
+    node = Node("ctrl_c_test")
+    try:
+        assert _wait_for_status(node, min_block=40) is not None, "bench did not come up"
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err[-2000:]
+    assert "interrupted" in err
+    run_dir = bag_dir.with_name(bag_dir.name + "_run")
+    left = subprocess.run(["pgrep", "-f", str(run_dir)], capture_output=True, text=True).stdout.split()
+    assert not left, f"processes left running: {left}"
+    meta = yaml.safe_load((bag_dir / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["message_count"] > 0
+    from ros_pkgs.bench_report import read_topics
+
+    shaft = read_topics(bag_dir, [topics.SHAFT])[topics.SHAFT]
+    assert [m.header.block_index for m in shaft] == list(range(len(shaft)))
