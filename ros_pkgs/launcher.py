@@ -144,7 +144,7 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
         stop_all()
         for proc in procs.values():
             try:
-                proc.wait(timeout=20)
+                proc.wait(timeout=150)  # observers drain their backlog first (lockstep.drain)
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()

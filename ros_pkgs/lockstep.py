@@ -268,8 +268,34 @@ def expected_counts(node: Node) -> dict[str, int]:
     return out
 
 
+def drain(executor, activity, idle_s: float = 0.5, max_s: float = 120.0) -> None:
+    """Keep executing what DDS has already delivered until no message arrives for ``idle_s`` (at most
+    ``max_s``): an observer that is told to stop finishes its backlog instead of dropping it.
+    ``activity()`` is a count of the messages handled so far (timers do not count)."""
+    end = time.monotonic() + max_s
+    while time.monotonic() < end:
+        before = activity()
+        quiet_until = time.monotonic() + idle_s
+        while time.monotonic() < quiet_until:
+            executor.spin_once(timeout_sec=0.05)
+        if activity() == before:
+            return
+
+
+def flush_publishers(node: Node, timeout_s: float = 60.0) -> None:
+    """Wait until every subscriber acknowledged what ``node`` published (before destroying it)."""
+    from rclpy.duration import Duration
+
+    for pub in list(node.publishers):
+        try:
+            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+        except Exception:  # context already shut down: nothing left to deliver
+            return
+
+
 def spin_observer(node: Node, kind: str = "events") -> int:
-    """Spin an observer node (analyser, daq) until SIGINT/SIGTERM or shutdown; returns the exit code.
+    """Spin an observer node (analyser, daq: counts ``messages_handled``) until SIGINT/SIGTERM or shutdown,
+    then drain its backlog; returns the exit code.
     (rclpy 7.1.6's EventsExecutor.spin() does not serve our subscriptions; spin_once in a loop does.)"""
     import signal
 
@@ -283,6 +309,8 @@ def spin_observer(node: Node, kind: str = "events") -> int:
     try:
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
+        drain(executor, lambda: node.messages_handled)
+        flush_publishers(node)
     finally:
         executor.remove_node(node)
         node.destroy_node()

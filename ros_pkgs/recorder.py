@@ -33,6 +33,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from ros_pkgs import bag_format as fmt
 from ros_pkgs.bag_writer import BagWriter
+from ros_pkgs.lockstep import drain
 
 
 def message_class(type_name: str):
@@ -161,6 +162,7 @@ def run(args, ros_args: list[str] | None = None) -> int:
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
+        drain(executor, lambda: writer.message_count)  # what DDS already delivered still goes into the bag
     finally:
         if executor is not None:
             executor.remove_node(node)

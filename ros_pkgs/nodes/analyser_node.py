@@ -68,6 +68,7 @@ def cycle_msg(result, stamp) -> AvailabilityCycle:
 class AnalyserNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("analyser", **kwargs)
+        self.messages_handled = 0
         self.analysers = {i: AvailabilityAnalyser() for i in range(1, 7)}
         expected = expected_counts(self)
         self.rates_pub = GatedPublisher(self.create_publisher(AvailabilityRates, topics.ANALYSER_RATES, LOCKSTEP_QOS),
@@ -81,6 +82,7 @@ class AnalyserNode(Node):
                                      raw=True)
 
     def on_block(self, index: int, raw: bytes) -> None:
+        self.messages_handled += 1
         record = self.codec.decode(raw)
         header = read_header(raw)
         if header.block_index == 0:

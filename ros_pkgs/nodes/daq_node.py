@@ -30,6 +30,7 @@ PARTS = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.PUMP: PumpSt
 class DaqNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("daq", **kwargs)
+        self.messages_handled = 0
         self.declare_parameter("driver", "sim")
         self.declare_parameter("file", "")
         self.declare_parameter("engine_file", "config/engine.yaml")
@@ -57,6 +58,7 @@ class DaqNode(Node):
             self.create_subscription(cls, topic, lambda raw, t=topic: self.on_part(t, raw), LOCKSTEP_QOS, raw=True)
 
     def on_part(self, topic: str, raw: bytes) -> None:
+        self.messages_handled += 1
         header = read_header(raw)
         b = header.block_index
         parts = self.blocks.setdefault(b, {})
