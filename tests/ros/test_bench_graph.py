@@ -131,6 +131,22 @@ def _wait_for_status(node, timeout_s=120.0, min_block=1):
     return seen[-1] if seen else None
 
 
+def _running_bench(tmp_path):
+    """`bench up` (recording, no ramp, long) in the background, once it has done 40 blocks."""
+    import rclpy
+    from rclpy.node import Node
+
+    proc, bag_dir = _up_in_background(tmp_path, "--cycles", "400")
+    rclpy.init()
+    node = Node("bench_test_watcher")
+    try:
+        assert _wait_for_status(node, min_block=40) is not None, "bench did not come up"
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+    return proc, bag_dir
+
+
 def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
     import rclpy
     from bench_msgs.action import LoadRamp
@@ -180,22 +196,13 @@ def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
 
 
 def test_kill_of_a_physics_node_stops_the_others_naming_it(tmp_path):
-    import rclpy
-    from rclpy.node import Node
-
-    proc, bag_dir = _up_in_background(tmp_path, "--cycles", "400")
-    rclpy.init()
-    node = Node("kill_test")
-    try:
-        assert _wait_for_status(node, min_block=40) is not None, "bench did not come up"
-    finally:
-        node.destroy_node()
-        rclpy.shutdown()
-    pid = int(subprocess.run(["pgrep", "-f", "__node:=cylinder_3"], capture_output=True, text=True).stdout.split()[0])
+    proc, bag_dir = _running_bench(tmp_path)
+    run_dir = bag_dir.with_name(bag_dir.name + "_run")
+    pid = int(subprocess.run(["pgrep", "-f", f"__node:=cylinder_3 .*{run_dir}"], capture_output=True,
+                             text=True).stdout.split()[0])
     os.kill(pid, signal.SIGKILL)
     t_kill = time.time()
     _, err = proc.communicate(timeout=120)
-    run_dir = bag_dir.with_name(bag_dir.name + "_run")
     partners = ["dyno", "turbocharger"]
     for name in partners:
         log = (run_dir / f"{name}.log").read_text()
@@ -218,17 +225,7 @@ def test_kill_of_a_physics_node_stops_the_others_naming_it(tmp_path):
 
 
 def test_ctrl_c_stops_every_node_cleanly_and_closes_the_bag(tmp_path):
-    import rclpy
-    from rclpy.node import Node
-
-    proc, bag_dir = _up_in_background(tmp_path, "--cycles", "400")
-    rclpy.init()
-    node = Node("ctrl_c_test")
-    try:
-        assert _wait_for_status(node, min_block=40) is not None, "bench did not come up"
-    finally:
-        node.destroy_node()
-        rclpy.shutdown()
+    proc, bag_dir = _running_bench(tmp_path)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err[-2000:]
