@@ -83,29 +83,41 @@ def _raw(path, wanted):
     return out
 
 
-def test_replay_through_a_fresh_analyser_reproduces_the_recorded_availability(bag, tmp_path):
+def test_replay_through_a_fresh_analyser_reproduces_the_recorded_availability(bag):
+    import rclpy
+    from bench_msgs.msg import AvailabilityCycle, AvailabilityRates
+    from rclpy.node import Node
+
+    from ros_pkgs.lockstep import LOCKSTEP_QOS
+
     path, _ = bag
-    py = sys.executable
-    out = tmp_path / "replayed"
-    rec = subprocess.Popen([py, "-m", "ros_pkgs.recorder", "--out", str(out), "--topics", topics.ANALYSER_RATES,
-                            topics.ANALYSER_CYCLE], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    an = subprocess.Popen([py, "-m", "ros_pkgs.nodes.analyser_node", "--ros-args", "-p",
+    want = _raw(path, [topics.ANALYSER_RATES, topics.ANALYSER_CYCLE])
+    rclpy.init()
+    node = Node("replay_test_listener")
+    got = {topics.ANALYSER_RATES: [], topics.ANALYSER_CYCLE: []}
+    for topic, cls in ((topics.ANALYSER_RATES, AvailabilityRates), (topics.ANALYSER_CYCLE, AvailabilityCycle)):
+        node.create_subscription(cls, topic, lambda raw, t=topic: got[t].append(bytes(raw)), LOCKSTEP_QOS, raw=True)
+    an = subprocess.Popen([sys.executable, "-m", "ros_pkgs.nodes.analyser_node", "--ros-args", "-p",
                            f"expected_subscribers:=['{topics.ANALYSER_RATES}=1','{topics.ANALYSER_CYCLE}=1']"],
                           cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
-        time.sleep(3.0)
-        play = bench("replay", str(path), "--rate", "0", "--topics", *topics.CYLINDERS, timeout=600)
-        assert play.returncode == 0, play.stderr[-2000:]
-        time.sleep(3.0)
+        # the player waits for the analyser's subscriptions, then replays only the cylinder topics
+        play = subprocess.Popen([sys.executable, "-m", "bench", "replay", str(path), "--rate", "0",
+                                 "--wait-for-subscribers", "60", "--topics", *topics.CYLINDERS], cwd=ROOT,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 300
+        done = lambda: all(len(got[t]) >= len(want[t]) for t in want)  # noqa: E731
+        while not done() and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        _, perr = play.communicate(timeout=120)
+        assert play.returncode == 0, perr[-2000:]
     finally:
-        for p in (an, rec):
-            p.send_signal(signal.SIGINT)
-        for p in (an, rec):
-            p.wait(timeout=30)
-    want = _raw(path, [topics.ANALYSER_RATES, topics.ANALYSER_CYCLE])
-    got = _raw(out, [topics.ANALYSER_RATES, topics.ANALYSER_CYCLE])
+        an.send_signal(signal.SIGINT)
+        an.wait(timeout=120)
+        node.destroy_node()
+        rclpy.shutdown()
     for topic in want:
-        assert len(got.get(topic, [])) == len(want[topic]), topic
+        assert len(got[topic]) == len(want[topic]), topic
         assert sorted(got[topic]) == sorted(want[topic]), topic   # cylinders interleave freely; bytes exact
 
 
