@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from .thermo import mix_cp, mix_h, mix_r, temperature_from_u
+from .thermo import mix_r, temperature_from_u
 
 
 @njit(cache=True)
@@ -24,21 +24,7 @@ def apply_flows(m, u_total, dm_in, h_in):
     return u_total + h_in
 
 
-@njit(cache=True)
-def temperature_from_h(h, w, t_guess):
-    """Temperature [K] with mix_h(T, w) = h (Newton on cp, to 1e-10 K relative)."""
-    t = t_guess
-    for _ in range(50):
-        dt = (h - mix_h(t, w)) / mix_cp(t, w)
-        t += dt
-        if t < 50.0:
-            t = 50.0
-        if abs(dt) < 1e-10 * t:
-            break
-    return t
-
-
 from . import thermo as _thermo  # noqa: E402
 from .numba_cache import guard as _guard  # noqa: E402
 
-_guard("manifold", [manifold_state, apply_flows, temperature_from_h], [_thermo])
+_guard("manifold", [manifold_state, apply_flows], [_thermo])

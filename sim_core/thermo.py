@@ -29,6 +29,7 @@ masses in kg (the result is the extensive total), because every property except 
     mix_s(T, p, w)        -> sum w_i [s0_i(T) - R_i ln(x_i p / P_REF_PA)]           [J/K per kg or total]
     mix_u_cv(T, w)        -> (u, cv) in one pass (used by the cylinder kernel)
     temperature_from_u(u, w, t_guess) -> T with mix_u(T, w) = u (Newton on cv)
+    temperature_from_h(h, w, t_guess) -> T with mix_h(T, w) = h (Newton on cp; compressor, turbine)
     viscosity(T)          -> 3.3e-7 T^0.7 Pa s (MODEL.md 2)
     conductivity(T, cp_mass) -> mu cp / 0.7 W/(m K)
 Python helpers (vectorised over T, for tests and post-processing):
@@ -214,6 +215,20 @@ def temperature_from_u(u, w, t_guess):
     for _ in range(50):
         uu, cv = mix_u_cv(t, w)
         dt = (u - uu) / cv
+        t += dt
+        if t < 50.0:
+            t = 50.0
+        if abs(dt) < 1e-10 * t:
+            break
+    return t
+
+
+@njit(cache=True)
+def temperature_from_h(h, w, t_guess):
+    """Temperature [K] such that mix_h(T, w) = h, by Newton iteration on dh/dT = cp (to 1e-10 K relative)."""
+    t = t_guess
+    for _ in range(50):
+        dt = (h - mix_h(t, w)) / mix_cp(t, w)
         t += dt
         if t < 50.0:
             t = 50.0

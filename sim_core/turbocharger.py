@@ -10,9 +10,9 @@ from numba import njit
 
 from .aftercooler import AftercoolerParams, outlet_temperature, pressure_drop
 from .compressor import (CompressorParams, load_map_csv, parametric_efficiency, parametric_flow, table_flow)
-from .manifold import apply_flows, manifold_state, temperature_from_h
+from .manifold import apply_flows, manifold_state
 from .records import N_SPECIES, AirPathOutput, BlockWindow, ShaftOutput
-from .thermo import mix_cp, mix_h, mix_r, mix_u
+from .thermo import mix_cp, mix_h, mix_r, mix_u, temperature_from_h
 from .turbine import TurbineParams, isentropic_drop, nozzle_flow, turbine_efficiency
 
 RPM_PER_RAD_S = 30.0 / math.pi

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from sim_core.manifold import apply_flows, manifold_state, temperature_from_h
+from sim_core.manifold import apply_flows, manifold_state
+from sim_core.thermo import temperature_from_h
 from sim_core.records import BlockWindow
 from sim_core.thermo import mix_cp, mix_h, mix_r, mix_s, mix_u
 from sim_core.turbocharger import AIR_Y, AirPath

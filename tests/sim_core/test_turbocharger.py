@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import fsolve
 
 from sim_core.compressor import parametric_efficiency, parametric_flow
-from sim_core.manifold import temperature_from_h
+from sim_core.thermo import temperature_from_h
 from sim_core.records import BlockWindow, CylinderOutput
 from sim_core.thermo import FUEL_STOICH_KG_PER_KG, mix_cp, mix_h, mix_r, mix_u
 from sim_core.turbine import isentropic_drop, nozzle_flow, turbine_efficiency
