@@ -33,7 +33,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from ros_pkgs import bag_format as fmt
 from ros_pkgs.bag_writer import BagWriter
-from ros_pkgs.lockstep import drain
+from ros_pkgs.lockstep import drain, make_executor
 
 
 def message_class(type_name: str):
@@ -132,13 +132,6 @@ class Recorder(Node):
     @property
     def stopping(self) -> bool:
         return self._stop.is_set()
-
-
-def make_executor(name: str):
-    if name == "events":
-        from rclpy.experimental import EventsExecutor
-        return EventsExecutor()
-    return rclpy.executors.SingleThreadedExecutor()
 
 
 def run(args, ros_args: list[str] | None = None) -> int:

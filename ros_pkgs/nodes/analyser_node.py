@@ -7,6 +7,7 @@ Not part of the lock-step: it keeps up through the reliable keep-all QoS of the 
 """
 from __future__ import annotations
 
+import dataclasses
 import sys
 
 import numpy as np
@@ -46,15 +47,16 @@ def rates_msgs(terms):
     return main, pre, total
 
 
+def _summed(obj):
+    """The same dataclass with every per-degree array replaced by its one-element sum (cumulative terms)."""
+    if dataclasses.is_dataclass(obj):
+        return type(obj)(**{f.name: _summed(getattr(obj, f.name)) for f in dataclasses.fields(obj)})
+    return np.asarray([obj.sum()]) if isinstance(obj, np.ndarray) else obj
+
+
 def cycle_msg(result, stamp) -> AvailabilityCycle:
     s = result.summary
-    sums = lambda t: type(t)(**{f: np.asarray([getattr(t, f).sum()]) for f in t.__dataclass_fields__})  # noqa: E731
-    terms = result.terms
-    main, pre, total = rates_msgs(type(terms)(
-        cylinder=terms.cylinder, crank_angle_deg=terms.crank_angle_deg[-1:], cycle=terms.cycle[-1:],
-        main=sums(terms.main), pre=sums(terms.pre), intake_flow=np.asarray([terms.intake_flow.sum()]),
-        exhaust_flow=np.asarray([terms.exhaust_flow.sum()]), throat_flow=np.asarray([terms.throat_flow.sum()]),
-        throat_mass_kg=np.asarray([terms.throat_mass_kg.sum()]), fuel_injected_kg=np.asarray([terms.fuel_injected_kg.sum()])))
+    main, pre, total = rates_msgs(_summed(result.terms))
     msg = AvailabilityCycle(stamp=stamp, cylinder=result.cylinder, cycle=result.cycle, main=main, pre=pre,
                             cylinder_total=total)
     for key in ("fuel_availability_injected_j", "fuel_availability_burned_j", "work_pct", "heat_loss_pct",
