@@ -107,17 +107,27 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
         for kind, name, p in plan:
             start(name, node_command(kind, name, p))
 
-    def stop_all(sig=signal.SIGINT):
-        for proc in procs.values():
-            if proc.poll() is None:
-                proc.send_signal(sig)
+    physics_names = [n for n in procs if n not in {name for _, name in extra}]
+
+    def stop(names, wait_s: float) -> None:
+        for name in names:
+            if procs[name].poll() is None:
+                procs[name].send_signal(signal.SIGINT)
+        for name in names:
+            try:
+                procs[name].wait(timeout=wait_s)
+            except subprocess.TimeoutExpired:
+                procs[name].kill()
+                procs[name].wait()
 
     previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     interrupted = []
 
     def on_signal(signum, frame):
         interrupted.append(signum)
-        stop_all()
+        for name in physics_names:  # the rest is stopped in order below
+            if procs[name].poll() is None:
+                procs[name].send_signal(signal.SIGINT)
 
     for s in previous:
         signal.signal(s, on_signal)
@@ -140,14 +150,11 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
             else:
                 time.sleep(0.05)
     finally:
-        # observers (and anything left, also after an error here) get SIGINT: they close their files
-        stop_all()
-        for proc in procs.values():
-            try:
-                proc.wait(timeout=150)  # observers drain their backlog first (lockstep.drain)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+        # Stop in dependency order, also after an error here: physics first, then the observers in reverse
+        # start order (analyser and daq drain their backlog and flush it to the recorder), the recorder last.
+        stop(physics_names, 30.0)
+        for _, name in reversed(extra):
+            stop([name], 150.0)
         for s, handler in previous.items():
             signal.signal(s, handler)
     out = {}

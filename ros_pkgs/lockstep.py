@@ -33,6 +33,24 @@ class LockstepError(RuntimeError):
     """The block exchange broke: a missing, late or out-of-order block, or a vanished partner."""
 
 
+def publish_blocking(pub, msg, timeout_s: float = 120.0) -> None:
+    """Publish on a reliable keep-all topic, waiting while a slow reader's history is full.
+
+    Fast DDS gives up a write after its max blocking time (100 ms) when a reader has not taken its samples
+    yet; that is back-pressure, not a fault, so retry until ``timeout_s`` has passed and only then raise."""
+    from rclpy._rclpy_pybind11 import RCLError
+
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            pub.publish(msg)
+            return
+        except RCLError as exc:
+            if "cannot publish" not in str(exc) or time.monotonic() > deadline:
+                raise LockstepError(f"publishing on {pub.topic_name} failed for {timeout_s:.0f} s: {exc}") from exc
+            time.sleep(0.005)
+
+
 @dataclass
 class _Input:
     topic: str
@@ -129,7 +147,7 @@ class LockstepNode(Node):
     def _publish(self, msgs: dict[str, object]) -> None:
         for topic, msg in msgs.items():
             for m in msg if isinstance(msg, list) else [msg]:
-                self._outputs[topic].publish(m)
+                publish_blocking(self._outputs[topic], m)
 
     def _fail(self, text: str, topic: str = "") -> None:
         if self.error is not None:
@@ -244,7 +262,7 @@ class GatedPublisher:
 
     def publish(self, msg) -> None:
         if self._queue is None:
-            self.publisher.publish(msg)
+            publish_blocking(self.publisher, msg)
             return
         self._queue.append(msg)
         self.poll()
@@ -253,7 +271,7 @@ class GatedPublisher:
         if self._queue is not None and self.publisher.get_subscription_count() >= self.expected:
             queue, self._queue = self._queue, None
             for msg in queue:
-                self.publisher.publish(msg)
+                publish_blocking(self.publisher, msg)
 
 
 def expected_counts(node: Node) -> dict[str, int]:
@@ -282,13 +300,18 @@ def drain(executor, activity, idle_s: float = 0.5, max_s: float = 120.0) -> None
             return
 
 
-def flush_publishers(node: Node, timeout_s: float = 60.0) -> None:
-    """Wait until every subscriber acknowledged what ``node`` published (before destroying it)."""
+def flush_publishers(node: Node, budget_s: float = 20.0) -> None:
+    """Wait until every subscriber acknowledged what ``node`` published (before destroying it), for at most
+    ``budget_s`` in all: a subscriber that vanished without a goodbye must not hold the shutdown."""
     from rclpy.duration import Duration
 
+    end = time.monotonic() + budget_s
     for pub in list(node.publishers):
+        left = end - time.monotonic()
+        if left <= 0:
+            return
         try:
-            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+            pub.wait_for_all_acked(Duration(seconds=left))
         except Exception:  # context already shut down: nothing left to deliver
             return
 
