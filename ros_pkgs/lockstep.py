@@ -300,20 +300,20 @@ def drain(executor, activity, idle_s: float = 0.5, max_s: float = 120.0) -> None
             return
 
 
-def flush_publishers(node: Node, budget_s: float = 20.0) -> None:
-    """Wait until every subscriber acknowledged what ``node`` published (before destroying it), for at most
-    ``budget_s`` in all: a subscriber that vanished without a goodbye must not hold the shutdown."""
+def flush_publishers(node: Node, budget_s: float = 120.0) -> None:
+    """Wait until every subscriber acknowledged what ``node`` published (before destroying it): in one-second
+    slices while the publisher still has subscribers, ``budget_s`` in all, so that a slow reader gets its
+    backlog but a vanished one does not hold the shutdown for ever."""
     from rclpy.duration import Duration
 
     end = time.monotonic() + budget_s
-    for pub in list(node.publishers):
-        left = end - time.monotonic()
-        if left <= 0:
-            return
-        try:
-            pub.wait_for_all_acked(Duration(seconds=left))
-        except Exception:  # context already shut down: nothing left to deliver
-            return
+    try:
+        for pub in list(node.publishers):
+            while time.monotonic() < end and pub.get_subscription_count() > 0:
+                if pub.wait_for_all_acked(Duration(seconds=1.0)):
+                    break
+    except Exception:  # context already shut down: nothing left to deliver
+        return
 
 
 def spin_observer(node: Node, kind: str = "events") -> int:

@@ -1,9 +1,11 @@
-"""A test-side node that records every lock-step topic of the graph (deserialized), in its own thread."""
+"""A test-side node that records every lock-step topic of the graph in its own thread: it stores the raw
+bytes (so it keeps up with the graph) and deserializes them when the test reads ``msgs``."""
 import threading
 
 import rclpy
 from bench_msgs.msg import AirPathState, AvailabilityRates, BrakeState, CylinderState, PumpState, ShaftState
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 
 from ros_pkgs import topics
 from ros_pkgs.lockstep import LOCKSTEP_QOS, make_executor
@@ -16,9 +18,10 @@ TYPES = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.AIRPATH: Air
 class GraphObserver:
     def __init__(self):
         self.node = Node("graph_observer")
-        self.msgs = {t: [] for t in TYPES}
+        self.raw = {t: [] for t in TYPES}
         for topic, cls in TYPES.items():
-            self.node.create_subscription(cls, topic, lambda m, t=topic: self.msgs[t].append(m), LOCKSTEP_QOS)
+            self.node.create_subscription(cls, topic, lambda m, t=topic: self.raw[t].append(m), LOCKSTEP_QOS,
+                                          raw=True)
         self.executor = make_executor("single")
         self.executor.add_node(self.node)
         self._stop = threading.Event()
@@ -26,6 +29,10 @@ class GraphObserver:
 
     # one subscriber on each lock-step topic, for launch_graph(observers=...)
     observers = {t: 1 for t in TYPES if t not in (topics.BRAKE, topics.ANALYSER_RATES)}
+
+    @property
+    def msgs(self) -> dict:
+        return {t: [deserialize_message(r, TYPES[t]) for r in raws] for t, raws in self.raw.items()}
 
     def _spin(self):
         while not self._stop.is_set():

@@ -58,19 +58,20 @@ def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
     finally:
         rclpy.shutdown()
     assert run.ok, {n: (rc, run.stderr[n][-2000:]) for n, rc in run.returncodes.items() if rc}
+    received = obs.msgs
     for topic in (topics.SHAFT, topics.AIRPATH, topics.PUMP) + topics.CYLINDERS:
-        assert [m.header.block_index for m in obs.msgs[topic]] == list(range(n_blocks + 1)), topic
+        assert [m.header.block_index for m in received[topic]] == list(range(n_blocks + 1)), topic
     # compare block by block, so that a failure names the first divergence
     for b in range(n_blocks):
         want = outs[b]
         for i, topic in enumerate(topics.CYLINDERS):
-            got = convert.msgs_to_record(CylinderOutput, obs.msgs[topic][b + 1], cylinder=i + 1)
+            got = convert.msgs_to_record(CylinderOutput, received[topic][b + 1], cylinder=i + 1)
             _assert_record_equal(got, want.cylinders[i], f"block {b} {topic}")
-        _assert_record_equal(convert.msgs_to_record(AirPathOutput, obs.msgs[topics.AIRPATH][b + 1]), want.air,
+        _assert_record_equal(convert.msgs_to_record(AirPathOutput, received[topics.AIRPATH][b + 1]), want.air,
                              f"block {b} airpath")
-        shaft = convert.msgs_to_record(ShaftOutput, obs.msgs[topics.SHAFT][b + 1], obs.msgs[topics.BRAKE][b + 1])
+        shaft = convert.msgs_to_record(ShaftOutput, received[topics.SHAFT][b + 1], received[topics.BRAKE][b + 1])
         _assert_record_equal(shaft, want.shaft, f"block {b} shaft")
-        pump = obs.msgs[topics.PUMP][b + 1]
+        pump = received[topics.PUMP][b + 1]
         np.testing.assert_array_equal(np.frombuffer(pump.rack_mm), want.pump.rack_mm, err_msg=f"block {b} rack")
         assert [convert.msg_to_command(c) for c in pump.commands] == list(want.pump.commands), f"block {b}"
 
@@ -78,7 +79,7 @@ def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
     from sim_core.availability import AvailabilityAnalyser
 
     got = {}
-    for m in obs.msgs[topics.ANALYSER_RATES]:
+    for m in received[topics.ANALYSER_RATES]:
         got.setdefault(m.cylinder, []).append(m)
     for i in range(6):
         ref = AvailabilityAnalyser(initial=plant.prev.cylinders[i])
