@@ -18,7 +18,9 @@ ROWS = (("work_pct", "work"), ("heat_loss_pct", "heat loss"), ("irreversibility_
         ("prechamber_irreversibility_share_pct", "prechamber share of irrev."),
         ("main_heat_loss_pct", "heat loss, main chamber"), ("pre_heat_loss_pct", "heat loss, prechamber"),
         ("prechamber_heat_loss_share_pct", "prechamber share of heat loss"),
+        ("combustion_irreversibility_estimate_pct", "  combustion (estimate, sec. 8)"),
         ("throat_flow_availability_pct", "throat flow availability"),
+        ("throat_flow_availability_gross_pct", "  gross (sum of |per degree|)"),
         ("exhaust_to_ambient_pct", "exhaust to ambient"), ("cycle_closure_pct", "cycle closure (sum dA)"),
         ("entropy_route_mismatch_pct", "entropy-route mismatch (% of I)"))
 

@@ -20,7 +20,10 @@ engine:                       # sim_core.geometry.EngineGeometry
 
 fuel_pump:                    # sim_core.fuel_pump.FuelPumpParams  (delivery-map model, MODEL.md 5)
   static_timing_deg: 154.0    # paper: static injection timing 154 degCA = 26 deg bTDC (port closure)
-  rated_delivery_kg: 2.05e-4  # MODEL.md 5: 205 mg/cycle/cyl at the full-load stop, 1500 rpm (236 kW)
+  # MODEL.md 5: rated fuel ~205 mg/cycle/cyl at the full-load stop. Calibrated (plant integration, full load
+  # at 1500 rpm) to Table 1's 236 kW: 201 mg gives 238.9 kW once the prechamber heat transfer was fitted to
+  # the nominal point (heat_transfer.a_pre below); 205 mg would give 244 kW
+  rated_delivery_kg: 2.01e-4
   rated_speed_rpm: 1500.0     # Table 1
   zero_delivery_rack_mm: 2.0  # assumed: effective stroke that only compresses the line (no needle lift)
   # delivery factor 1 + a1 d + a2 d^2, d = N/1500 - 1. Calibrated (plant integration, full plant at the
@@ -86,7 +89,8 @@ combustion:                   # sim_core.combustion.CombustionParams  (paper Eqs
   # 1180 rpm / 75 % load (intake 1.45 bar 320 K, exhaust 1.35 bar 750 K, 153.75 mg at phi 158.3 for
   # 20.2 deg, dp 7.1 MPa): net indicated efficiency 43.8 % of LHV, wall heat 22 % of the fuel energy,
   # 10/50/90 % burned at 164/188/207 deg (ignition ~6 deg after needle opening, complete well before 80 deg
-  # aTDC), prechamber burning first; checked at rated (1500 rpm, 205 mg: imep 13.2 bar, bmep ~11.4 bar;
+  # aTDC), prechamber burning first (these figures with the earlier heat_transfer a_main 0.28, a_pre 0.34);
+  # checked at rated (1500 rpm, 205 mg: imep 13.2 bar, bmep ~11.4 bar;
   # with the whole plant the full-load curve then meets Table 1, tests/sim_core/test_scenarios.py).
   pre_k1_ref: 0.2             # calibrated, 1/(degCA bar^m)
   pre_k2: 2.0e+7              # calibrated, rpm K^0.5/(bar degCA)
@@ -104,8 +108,15 @@ combustion:                   # sim_core.combustion.CombustionParams  (paper Eqs
   throat_fuel_carry_factor: 5.0
 
 heat_transfer:                # sim_core.heat_transfer.HeatTransferParams  (paper Eq. 4)
-  a_main: 0.28                # calibrated (with combustion:): wall heat ~22 % of the fuel energy at nominal
-  a_pre: 0.34                 # calibrated, higher than the main chamber (paper); Re and lambda/D with D_p
+  # Calibrated to the paper's nominal-point second-law figures (1180 rpm, 75 % load, `bench run
+  # config/scenarios/steady.yaml --analyse`): heat-loss availability 17.9 % of the fuel availability and the
+  # prechamber's share of it, 8 %. a_pre = 0.34 (above a_main, as the literature has it) gave a prechamber
+  # share of 25.8 %; the single-zone prechamber burns at ~2850 K and radiation alone keeps the share above
+  # ~10 % even as a_pre -> 0. a_pre = 0.10 (share 15.9 %) is a compromise that keeps the convective constant
+  # within a factor ~3 of the main chamber's; a_main then restores the heat-loss term (16.6 %) and gives
+  # work 40.9 % (paper 42.24 +- 1.5).
+  a_main: 0.29                # calibrated (see above); Re and lambda/D with the bore
+  a_pre: 0.10                 # calibrated (see above); Re and lambda/D with D_p
   b: 0.7                      # paper / Annand
   c_radiation: 3.3e-8         # Annand, W/(m2 K4), combustion and expansion only
   liner_t_k: 420.0            # assumed (MODEL.md 3: 400-450 K)

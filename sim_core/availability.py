@@ -43,7 +43,9 @@ SUMMARY_PCT_KEYS = ("work_pct", "heat_loss_pct", "irreversibility_pct", "throat_
                     "throat_flow_availability_gross_pct", "exhaust_to_ambient_pct", "intake_flow_availability_pct",
                     "cycle_closure_pct", "irreversibility_entropy_route_pct", "main_irreversibility_pct",
                     "pre_irreversibility_pct", "main_heat_loss_pct", "pre_heat_loss_pct",
-                    "main_fuel_availability_pct", "pre_fuel_availability_pct")
+                    "main_fuel_availability_pct", "pre_fuel_availability_pct",
+                    "combustion_irreversibility_estimate_pct", "main_combustion_irreversibility_estimate_pct",
+                    "pre_combustion_irreversibility_estimate_pct")
 
 
 def _pct(num: float, den: float) -> float:
@@ -101,6 +103,9 @@ def cycle_summary(terms: CylinderTerms, a_fch: float | None = None) -> dict[str,
         "reference_remainder_j": float(terms.total("reference_remainder").sum()),
         "energy_residual_j": float(terms.total("energy_residual").sum()),
         "entropy_route_mismatch_j": float(np.abs(m.mismatch).sum() + np.abs(p.mismatch).sum()),
+        "combustion_irreversibility_estimate_j": float(terms.total("combustion_estimate").sum()),
+        "main_combustion_irreversibility_estimate_j": float(m.combustion_estimate.sum()),
+        "pre_combustion_irreversibility_estimate_j": float(p.combustion_estimate.sum()),
         "negative_irreversibility_j": float(-np.minimum(m.irreversibility, 0.0).sum()
                                             - np.minimum(p.irreversibility, 0.0).sum()),
         "negative_irreversibility_entropy_route_j": float(-np.minimum(m.irreversibility_entropy, 0.0).sum()
@@ -122,6 +127,8 @@ def _add_derived(out: dict) -> None:
     out["entropy_route_raw_difference_pct"] = _pct(i_cyl - out["irreversibility_entropy_route_j"], abs(i_cyl))
     out["entropy_route_expected_difference_pct"] = _pct(
         out["reference_combustion_j"] + out["reference_mixing_j"] + out["reference_remainder_j"], abs(i_cyl))
+    out["non_combustion_irreversibility_share_pct"] = _pct(
+        i_cyl - out["combustion_irreversibility_estimate_j"], i_cyl)
     out["negative_irreversibility_pct"] = _pct(out["negative_irreversibility_j"], abs(i_cyl))
     for key in SUMMARY_PCT_KEYS:
         j = out[key[:-4] + "_j"]

@@ -195,6 +195,7 @@ class ChamberTerms:
     reference_remainder: np.ndarray
     energy_residual: np.ndarray
     mismatch: np.ndarray
+    combustion_estimate: np.ndarray   # dm_fb [a_fch - LHV (1 - T0/T)]: combustion irreversibility estimate
     heat_j: np.ndarray          # Q to the walls (first-law value, for reference)
     fuel_burned_kg: np.ndarray
     availability_j: np.ndarray  # A at the end of each degree (state function)
@@ -314,8 +315,20 @@ def _chamber(states: ChamberStates, work_j, heat_j, heat_over_t, fuel_kg, flows,
         entropy_generation_j_per_k=s_gen, irreversibility_entropy=irr_s,
         reference_combustion=ref_comb, reference_mixing=ref_mix,
         reference_remainder=d_total - ref_comb - ref_mix, energy_residual=energy_residual,
-        mismatch=irr - irr_s - d_total, heat_j=np.asarray(heat_j, dtype=np.float64).copy(),
+        mismatch=irr - irr_s - d_total,
+        combustion_estimate=combustion_irreversibility_estimate(fuel_kg, 0.5 * (states.t[1:] + states.t[:-1]),
+                                                                dead, a_fch),
+        heat_j=np.asarray(heat_j, dtype=np.float64).copy(),
         fuel_burned_kg=np.asarray(fuel_kg, dtype=np.float64).copy(), availability_j=a[1:])
+
+
+def combustion_irreversibility_estimate(fuel_kg, t_k, dead: DeadState, a_fch: float) -> np.ndarray:
+    """Irreversibility of burning ``fuel_kg`` at gas temperature ``t_k`` if the release were heat LHV added
+    at T: dm_fb [a_fch - LHV (1 - T0/T)] [J].  Not part of the balance: a yardstick for how much of I is
+    combustion (the paper: non-combustion irreversibilities ~3 % of the total), and the floor that the burn
+    temperatures impose on it (docs/second_law.md, section 7)."""
+    fuel_kg = np.asarray(fuel_kg, dtype=np.float64)
+    return fuel_kg * (a_fch - thermo.LHV_J_PER_KG * (1.0 - dead.t0_k / np.asarray(t_k, dtype=np.float64)))
 
 
 def _states(prev: CylinderOutput, rec: CylinderOutput, prefix: str) -> ChamberStates:

@@ -257,6 +257,26 @@ def test_adiabatic_constant_volume_combustion(gas):
     assert 0.1 < p.irreversibility.sum() / (A_FCH * m_fb) < 0.5
 
 
+@pytest.mark.parametrize("t_start", [900.0, 1500.0])
+def test_combustion_estimate_tracks_the_burn_irreversibility(t_start):
+    """Adiabatic rigid burn: the heat-at-T estimate dm [a_fch - LHV (1 - T0/T)] ignores the composition
+    change and the temperature dependence of the heat of reaction (0.2 % of I from 900 K, 2.5 % from
+    1500 K): a yardstick to a few % of I, not a balance term."""
+    init, rec = constant_volume_combustion(t_start=t_start)
+    p = cylinder_terms(init, rec).pre
+    assert p.combustion_estimate.sum() == pytest.approx(p.irreversibility.sum(), rel=0.05)
+    t_mid = 0.5 * (rec.pre_t_k + np.concatenate([init.pre_t_k, rec.pre_t_k[:-1]]))
+    by_hand = rec.pre_fuel_burned_kg * (A_FCH - thermo.LHV_J_PER_KG * (1.0 - T0 / t_mid))
+    assert p.combustion_estimate == pytest.approx(by_hand, rel=1e-12, abs=1e-15)
+
+
+def test_burning_hotter_destroys_less_availability():
+    cool = cylinder_terms(*constant_volume_combustion(t_start=900.0)).pre
+    hot = cylinder_terms(*constant_volume_combustion(t_start=1500.0)).pre
+    assert hot.irreversibility.sum() < cool.irreversibility.sum()
+    assert hot.combustion_estimate.sum() < cool.combustion_estimate.sum()
+
+
 def test_isentropic_compression_has_no_irreversibility(gas):
     init, rec = isentropic_compression()
     r = cylinder_terms(init, rec)

@@ -21,7 +21,9 @@ def make(block_deg=1, rack=None, speed=W_RATED):
 
 def test_rated_delivery_at_full_load_stop():
     pump = make()
-    assert pump.delivery_kg(GP.full_load_stop_mm, 1500.0) == pytest.approx(205e-6, rel=1e-12)
+    # the map's anchor: the configured rated delivery at the full-load stop and rated speed (MODEL.md 5: ~205 mg)
+    assert pump.delivery_kg(GP.full_load_stop_mm, FP.rated_speed_rpm) == pytest.approx(FP.rated_delivery_kg, rel=1e-12)
+    assert 195e-6 <= FP.rated_delivery_kg <= 215e-6
 
 
 @given(z1=st.floats(0.0, 12.0), z2=st.floats(0.0, 12.0), n=st.floats(900.0, 1600.0))
