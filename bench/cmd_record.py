@@ -16,7 +16,8 @@ def add_arguments(p) -> None:
     p.add_argument("--exclude", action="append", default=[], metavar="REGEX",
                    help="without --topics: do not record topics matching REGEX; repeatable")
     p.add_argument("--include-hidden", action="store_true", help="also record hidden topics (/_...)")
-    p.add_argument("--use-sim-time", action="store_true", help="log times from /clock")
+    p.add_argument("--use-sim-time", action="store_true",
+                   help="log times = the messages' own sim stamps (others: /clock at arrival); docs/bags.md")
     p.add_argument("--depth", type=int, default=1000, help="subscription queue depth (default 1000)")
     p.add_argument("--flush-period", type=float, default=0.5, metavar="S",
                    help="flush + fsync the bag at least every S seconds of wall time (default 0.5)")
@@ -24,7 +25,7 @@ def add_arguments(p) -> None:
                    help="run metadata stored in the bag (scenario=..., config_hash=...; git_revision is "
                         "filled in from this checkout unless given); repeatable")
     p.add_argument("--no-canonical", action="store_true",
-                   help="skip the rewrite at close that makes the file independent of flush timing")
+                   help="skip the rewrite at close that sorts the file (independent of arrival order and flushes)")
     p.add_argument("--executor", choices=["events", "single"], default="events", help=argparse.SUPPRESS)
     p.add_argument("--ros-args", nargs=argparse.REMAINDER, default=None, help="ROS arguments (last)")
 

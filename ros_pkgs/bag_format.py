@@ -160,7 +160,9 @@ def bag_info(file_name: str, topics: list[dict], custom_data: dict[str, str],
     """rosbag2's BagMetadata (version 9) for one storage file.
 
     ``topics``: dicts with name, type, offered_qos_profiles (list), type_description_hash,
-    message_count, start_ns, end_ns (log times; None when the topic has no message)."""
+    message_count, start_ns, end_ns (log times; None when the topic has no message); listed sorted by
+    name, so that the order in which topics were discovered does not show."""
+    topics = sorted(topics, key=lambda t: t["name"])
     starts = [t["start_ns"] for t in topics if t["message_count"]]
     ends = [t["end_ns"] for t in topics if t["message_count"]]
     start = min(starts) if starts else 0

@@ -10,10 +10,12 @@ open chunk, writes it and fsyncs; ``write`` and ``maybe_flush`` do so when ``flu
 time passed since the last flush, so a killed writer loses at most that much (``bag_recover``).
 Run metadata goes into an MCAP metadata record ``bench_run`` and into ``custom_data`` of the bag info.
 
-Determinism: the file holds no wall-clock value.  Chunks are closed by size (``chunk_size``) and by
-flushes; flushes follow wall time, so ``close()`` rewrites the file in canonical form (chunks by
-size only) when a flush closed a chunk early.  The same add_topic/write calls with the same times
-therefore give the same bytes, however the flushes fell.
+Determinism: the file holds no wall-clock value.  The canonical form of a bag (``bag_order``): every
+channel first, in topic-name order, then the messages sorted by (log time, topic, cylinder, arrival),
+in chunks closed by size (``chunk_size``) only.  The live file is a journal in call order whose chunks
+also close on flushes (which follow wall time), so ``close()`` rewrites it in canonical form unless the
+calls already were canonical.  The same topics and messages with the same times therefore give the same
+bytes, whatever the order in which they arrived and however the flushes fell.
 """
 from __future__ import annotations
 
@@ -26,6 +28,7 @@ from pathlib import Path
 from mcap.writer import CompressionType, Writer
 
 from ros_pkgs import bag_format as fmt
+from ros_pkgs import bag_order
 
 RUN_METADATA_NAME = "bench_run"
 LIBRARY = "virtual-test-bench bag_writer 1"
@@ -70,6 +73,8 @@ class BagWriter:
         self._lock = threading.Lock()
         self._pending = 0          # messages written since the last flush()
         self._irregular = False    # a flush closed a chunk before it was full
+        self._unordered = False    # the calls were not in canonical order (see the module docstring)
+        self._last_key: tuple = ()
         self._last_flush = time.monotonic()
         self._closed = False
         self._file = open(self.path, "wb")
@@ -94,6 +99,8 @@ class BagWriter:
         with self._lock:
             if name in self.topics:
                 return
+            if self._last_key or any(t > name for t in self.topics):
+                self._unordered = True  # canonical: every channel before the messages, in name order
             schema_id = self._schemas.get(type_name)
             if schema_id is None:
                 schema_id = self._mcap.register_schema(type_name, fmt.SCHEMA_ENCODING, definition_text.encode())
@@ -111,6 +118,10 @@ class BagWriter:
         with self._lock:
             entry = self.topics[topic]
             t = int(log_time_ns)
+            key = bag_order.sort_key(t, topic, entry["type"], data)
+            if key < self._last_key:
+                self._unordered = True
+            self._last_key = key
             self._mcap.add_message(entry["channel_id"], t, bytes(data),
                                    t if publish_time_ns is None else int(publish_time_ns))
             entry["message_count"] += 1
@@ -170,7 +181,7 @@ class BagWriter:
             self._closed = True
             # Close the last chunk first so the final bag-info record always follows the data
             # (the same layout whether or not flushes happened).
-            irregular = self._irregular
+            not_canonical = self._irregular or self._unordered
             self._mcap.flush()
             self._write_bag_info()
             self._mcap.finish()
@@ -179,13 +190,18 @@ class BagWriter:
             info = self.bag_info()
         if self.write_metadata_yaml:  # before the rewrite: a kill during it leaves a valid bag
             fsync_write(self.bag_dir / "metadata.yaml", fmt.metadata_yaml(info))
-        if self.canonical and irregular:
-            from ros_pkgs.bag_recover import rewrite  # canonical form: the same calls, chunked by size only
+        if self.canonical and not_canonical:
+            from ros_pkgs.bag_recover import rewrite  # canonical form: sorted, chunked by size only
             try:
-                rewrite(self.path, self.bag_dir, chunk_size=self.chunk_size, compression=self.compression,
-                        write_metadata_yaml=False, expect_messages=info["message_count"])
+                report = rewrite(self.path, self.bag_dir, chunk_size=self.chunk_size, compression=self.compression,
+                                 write_metadata_yaml=False, expect_messages=info["message_count"],
+                                 indexed=True)
             except Exception as exc:  # the journal is a complete bag already: keep it
                 print(f"bag_writer: canonical rewrite of {self.path} skipped: {exc}", file=sys.stderr)
+            else:
+                if report["info"] != info and self.write_metadata_yaml:  # keep it equal to the .mcap
+                    fsync_write(self.bag_dir / "metadata.yaml", fmt.metadata_yaml(report["info"]))
+                info = report["info"]
         return info
 
     def __enter__(self):

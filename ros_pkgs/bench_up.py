@@ -139,6 +139,7 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
     observers = {t: 1 for t in physical}          # daq
     for t in topics.CYLINDERS:
         observers[t] += 1                         # analyser
+    observers[topics.STATUS] = 1                  # the console
     py = sys.executable
     gate = "1" if record else "0"  # the observers hold their output until the recorder listens
 
@@ -150,8 +151,9 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
               "analyser"),
              (observer("ros_pkgs.nodes.daq_node", "daq", [topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE]), "daq")]
     if record:
-        for t in physical:
+        for t in physical + [topics.STATUS]:
             observers[t] += 1
+        observers[topics.CLOCK] = 2               # the recorder's raw subscription and its sim-time clock
         rec_topics = physical + [topics.CLOCK, topics.STATUS, topics.DIAGNOSTICS, topics.DAQ_CRANK, topics.DAQ_TIME,
                                  topics.DAQ_CYCLE, topics.ANALYSER_RATES, topics.ANALYSER_CYCLE]
         extra.insert(0, ([py, "-m", "ros_pkgs.recorder", "--out", str(bag), "--use-sim-time", "--topics", *rec_topics,

@@ -21,20 +21,26 @@ from sim_core.config import CONFIG_DIR
 PHYSICS_NODES = [("dyno", "dyno", {}), ("fuel_pump", "fuel_pump", {}), ("turbocharger", "turbocharger", {})] + [
     ("cylinder", f"cylinder_{i}", {"index": i}) for i in range(1, 7)]
 
-# Which physics nodes subscribe to which lock-step topic (the Jacobi schedule of docs/components.md).
+# Which physics nodes subscribe to which lock-step topic (the Jacobi schedule of docs/components.md), and
+# to the dyno's /clock (use_sim_time in config/nodes.yaml) and /bench/status (nodes.run follows it): a node
+# starts publishing once all of them and the observers subscribed, so that a recording misses nothing.
+_FOLLOWERS = [name for _, name, _ in PHYSICS_NODES if name != "dyno"]
 SUBSCRIBERS = {
     topics.SHAFT: ["fuel_pump", "turbocharger"] + [f"cylinder_{i}" for i in range(1, 7)],
     topics.AIRPATH: [f"cylinder_{i}" for i in range(1, 7)],
     topics.PUMP: [f"cylinder_{i}" for i in range(1, 7)],
     **{t: ["dyno", "turbocharger"] for t in topics.CYLINDERS},
+    topics.CLOCK: _FOLLOWERS,
+    topics.STATUS: _FOLLOWERS,
 }
 PUBLISHER = {topics.SHAFT: "dyno", topics.AIRPATH: "turbocharger", topics.PUMP: "fuel_pump",
-             **{t: f"cylinder_{i}" for i, t in enumerate(topics.CYLINDERS, 1)}}
+             **{t: f"cylinder_{i}" for i, t in enumerate(topics.CYLINDERS, 1)},
+             topics.CLOCK: "dyno", topics.STATUS: "dyno"}
 
 
 def expected_subscribers(node_name: str, observers: dict[str, int]) -> list[str]:
-    """'topic=count' for every lock-step topic ``node_name`` publishes: the physics subscribers plus
-    ``observers`` (recorder, analyser, daq: how many subscribe to each topic)."""
+    """'topic=count' for every topic of PUBLISHER that ``node_name`` publishes: the physics subscribers
+    plus ``observers`` (recorder, analyser, daq, console: how many subscribe to each topic)."""
     out = []
     for topic, publisher in PUBLISHER.items():
         if publisher == node_name:

@@ -8,10 +8,15 @@
 * Subscription QoS (rosbag2's rule): reliable if every publisher offers reliable, else best effort;
   transient-local if every publisher offers it, else volatile; keep-last ``depth`` (1000, as deep as
   the lock-step topics, so a burst is not dropped).
+* Offered QoS: each distinct profile once, sorted (rosbag2 lists one per publisher; how many
+  publishers were discovered by the time of subscription must not show in the bag).
 * Messages are never deserialized (``raw=True``): the stored bytes are those received from DDS.
-* Log time = the node's clock at reception: ``/clock`` under ``use_sim_time`` (0 before the first
-  /clock message), system time otherwise.  Publish time = log time (rosbag2 stores the DDS source
-  timestamp, a wall-clock value; we keep wall clock out of the file).
+* Log time under ``use_sim_time``: the message's own simulation stamp for the types of
+  ``bag_order.STAMPED`` (read from the bytes at a fixed offset), else ``/clock`` at reception (0
+  before the first /clock message).  Without sim time: system time at reception, and the run metadata
+  says so (``log_time_clock: wall``; ``sim`` otherwise).  Publish time = log time (rosbag2 stores the DDS
+  source timestamp, a wall-clock value; we keep wall clock out of the file).
+* The bag is written in arrival order and rewritten in canonical order at close (``bag_writer``).
 * Durability: ``BagWriter`` flushes and fsyncs every ``flush_period_s`` (0.5 s) of wall time.
 * Stop: SIGINT/SIGTERM or ``stop()`` close the bag (summary, ``metadata.yaml``); the only stdout
   output is one summary line at close.
@@ -32,8 +37,12 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ros_pkgs import bag_format as fmt
+from ros_pkgs import bag_order
 from ros_pkgs.bag_writer import BagWriter
 from ros_pkgs.lockstep import drain, make_executor
+
+
+LOG_TIME_CLOCK = "log_time_clock"  # run-metadata key: "sim" (stamps, /clock) or "wall" (system time)
 
 
 def message_class(type_name: str):
@@ -62,21 +71,30 @@ def subscription_qos(offered: list, depth: int) -> QoSProfile:
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
+def distinct_profiles(profiles: list[dict]) -> list[dict]:
+    """Each distinct offered-QoS map once, in the order of their YAML text."""
+    unique = {fmt.dump_yaml(p): p for p in profiles}
+    return [unique[k] for k in sorted(unique)]
+
+
 def is_hidden(topic: str) -> bool:
     return any(part.startswith("_") for part in topic.split("/"))
 
 
 class Recorder(Node):
-    """Records into ``writer`` (a BagWriter). ``topics``: names to record (None = all discovered)."""
+    """Records into ``writer`` (a BagWriter; None: given later to ``start``). ``topics``: names to
+    record (None = all discovered)."""
 
-    def __init__(self, writer: BagWriter, topics: list[str] | None = None, *, exclude: list[str] = (),
+    def __init__(self, writer: BagWriter | None, topics: list[str] | None = None, *, exclude: list[str] = (),
                  include_hidden: bool = False, depth: int = 1000, discovery_period_s: float = 0.5,
                  use_sim_time: bool = False, node_name: str = "recorder",
                  stop_event: threading.Event | None = None):
         # Only force use_sim_time on: "--ros-args -p use_sim_time:=true" must keep working.
         overrides = [Parameter("use_sim_time", value=True)] if use_sim_time else []
         super().__init__(node_name, parameter_overrides=overrides)
-        self.writer = writer
+        self.writer = None
+        self.sim_time = bool(self.get_parameter("use_sim_time").value)
+        self.discovery_period_s = discovery_period_s
         self.wanted = None if topics is None else {t if t.startswith("/") else "/" + t for t in topics}
         self.exclude = [re.compile(p) for p in exclude]
         self.include_hidden = include_hidden
@@ -84,8 +102,14 @@ class Recorder(Node):
         self.skipped: set[str] = set()
         self._subs = {}
         self._stop = stop_event or threading.Event()
+        if writer is not None:
+            self.start(writer)
+
+    def start(self, writer: BagWriter) -> None:
+        """Begin discovering and recording into ``writer``."""
+        self.writer = writer
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(discovery_period_s, self.discover, clock=steady)
+        self.create_timer(self.discovery_period_s, self.discover, clock=steady)
         self.create_timer(0.1, writer.maybe_flush, clock=steady)
         self.discover()
 
@@ -117,13 +141,16 @@ class Recorder(Node):
                 definition = fmt.full_definition(type_name)
             except (FileNotFoundError, ValueError):
                 definition = ""  # rosbag2 leaves it empty too when the .msg files are missing
-            self.writer.add_topic(topic, type_name, [qos_to_dict(q) for q in offered], type_hash, definition)
+            self.writer.add_topic(topic, type_name, distinct_profiles([qos_to_dict(q) for q in offered]),
+                                  type_hash, definition)
+            stamped = self.sim_time and bag_order.is_stamped(type_name)
             self._subs[topic] = self.create_subscription(
-                cls, topic, lambda data, t=topic: self._on_message(t, data),
+                cls, topic, lambda data, t=topic, s=stamped: self._on_message(t, data, s),
                 subscription_qos(offered, self.depth), raw=True)
 
-    def _on_message(self, topic: str, data: bytes) -> None:
-        self.writer.write(topic, data, self.get_clock().now().nanoseconds)
+    def _on_message(self, topic: str, data: bytes, stamped: bool) -> None:
+        t = bag_order.stamp_ns(data) if stamped else None
+        self.writer.write(topic, data, self.get_clock().now().nanoseconds if t is None else t)
 
     def stop(self) -> None:
         """Ask the spin loop to end (thread- and signal-safe)."""
@@ -144,13 +171,15 @@ def run(args, ros_args: list[str] | None = None) -> int:
     meta = dict(kv.split("=", 1) for kv in args.meta)
     if ros_args is None and getattr(args, "ros_args", None) is not None:
         ros_args = ["recorder", "--ros-args", *args.ros_args]
-    writer = BagWriter(args.out, run_metadata=meta, flush_period_s=args.flush_period,
-                       canonical=not getattr(args, "no_canonical", False))
-    node = executor = None
+    writer = node = executor = None
     try:
         rclpy.init(args=ros_args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-        node = Recorder(writer, args.topics, exclude=args.exclude, include_hidden=args.include_hidden,
+        node = Recorder(None, args.topics, exclude=args.exclude, include_hidden=args.include_hidden,
                         depth=args.depth, use_sim_time=args.use_sim_time, stop_event=stop)
+        meta[LOG_TIME_CLOCK] = "sim" if node.sim_time else "wall"  # a fact of the recording, not a --meta
+        writer = BagWriter(args.out, run_metadata=meta, flush_period_s=args.flush_period,
+                           canonical=not getattr(args, "no_canonical", False))
+        node.start(writer)
         executor = make_executor(getattr(args, "executor", "events"))
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():
@@ -161,7 +190,7 @@ def run(args, ros_args: list[str] | None = None) -> int:
             executor.remove_node(node)
         if node is not None:
             node.destroy_node()
-        info = writer.close()
+        info = writer.close() if writer is not None else None
         rclpy.try_shutdown()
     size = (Path(args.out) / writer.file_name).stat().st_size
     print(f"recorder: {info['message_count']} messages on {len(info['topics_with_message_count'])} topics "

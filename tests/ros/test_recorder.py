@@ -67,6 +67,7 @@ def test_recorded_bytes_equal_the_published_ones(node, tmp_path):
             assert qos["durability"] == ("transient_local" if topic == status_topic else "volatile")
         (run,) = reader.metadata("bench_run")
         assert run["scenario"] == "recorder-test" and run["git_revision"]  # filled in from the checkout
+        assert run["log_time_clock"] == "wall"  # system time at arrival: marked as run-dependent
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert info["message_count"] == sum(len(v) for v in expected.values())
     assert {e["topic_metadata"]["name"]: e["message_count"] for e in info["topics_with_message_count"]} == \
@@ -74,8 +75,9 @@ def test_recorded_bytes_equal_the_published_ones(node, tmp_path):
 
 
 def test_recorder_records_every_discovered_topic_with_sim_time(node, tmp_path):
-    """Without a topic list it subscribes to topics appearing later; under use_sim_time the log
-    times are the /clock times."""
+    """Without a topic list it subscribes to topics appearing later; under use_sim_time the log time
+    of a stamped type is its own stamp, of any other type the /clock time at arrival."""
+    from diagnostic_msgs.msg import DiagnosticArray
     from rosgraph_msgs.msg import Clock
 
     bag = tmp_path / "all"
@@ -85,21 +87,33 @@ def test_recorder_records_every_discovered_topic_with_sim_time(node, tmp_path):
         shaft_cls = msg_defs.rclpy_class("bench_msgs/msg/ShaftState")
         assert rp.wait_subscribed([clock])
         late = node.create_publisher(shaft_cls, "/late/shaft", QoSProfile(depth=1000))
-        assert rp.wait_subscribed([late])
+        diag = node.create_publisher(DiagnosticArray, "/late/diag", QoSProfile(depth=1000))
+        assert rp.wait_subscribed([late, diag])
         for k in range(1, 6):
             c = Clock()
             c.clock.sec = 100 + k
             clock.publish(c)
-            assert rp.wait_until(lambda: rp.live_message_count(bag) >= 2 * k - 1, 30.0)
+            assert rp.wait_until(lambda: rp.live_message_count(bag) >= 3 * k - 2, 30.0)
             m = shaft_cls()
             m.header.block_index = k
+            m.header.stamp.sec, m.header.stamp.nanosec = 50 + k, 7
             late.publish(m)
-            assert rp.wait_until(lambda: rp.live_message_count(bag) >= 2 * k, 30.0)
+            d = DiagnosticArray()
+            d.header.stamp.sec = 7000 + k  # a std_msgs/Header stamp is not a sim stamp: ignored
+            diag.publish(d)
+            assert rp.wait_until(lambda: rp.live_message_count(bag) >= 3 * k, 30.0)
     finally:
         proc.send_signal(signal.SIGTERM)
         out, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err
     with BagReader(bag) as reader:
-        assert set(reader.topics) == {"/clock", "/late/shaft"}
-        shaft = [(data, t) for topic, data, t, _ in reader.messages(["/late/shaft"])]
-    assert [t for _, t in shaft] == [(100 + k) * 10**9 for k in range(1, 6)]
+        assert set(reader.topics) == {"/clock", "/late/shaft", "/late/diag"}
+        times = {}
+        for topic, _data, t, pub in reader.messages():
+            times.setdefault(topic, []).append(t)
+            assert pub == t
+        (run,) = reader.metadata("bench_run")
+    assert times["/clock"] == [(100 + k) * 10**9 for k in range(1, 6)]
+    assert times["/late/shaft"] == [(50 + k) * 10**9 + 7 for k in range(1, 6)]
+    assert times["/late/diag"] == [(100 + k) * 10**9 for k in range(1, 6)]
+    assert run["log_time_clock"] == "sim"

@@ -1,0 +1,71 @@
+"""The house rule on the node graph: the same config gives the same bag, bit for bit. `bench up` twice
+(every node its own process, the recorder under sim time) gives two byte-identical .mcap files and
+metadata.yaml files. Without the load ramp: the dyno starts a commanded ramp at the block it is computing
+when the goal arrives, which depends on wall time (docs/bags.md, "Times and determinism")."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIO = str(ROOT / "config" / "scenarios" / "load_ramp.yaml")
+
+
+def _record(out: Path) -> Path:
+    proc = subprocess.run([sys.executable, "-m", "bench", "up", SCENARIO, "--no-ramp", "--cycles", "2",
+                           "--set", "block_deg=10", "--out", str(out), "-q"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return out / f"{out.name}_0.mcap"
+
+
+def _messages(path: Path):
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        for _schema, channel, message in reader.iter_messages(log_time_order=False):  # file order
+            yield channel.topic, message.log_time, message.publish_time, bytes(message.data)
+
+
+def first_difference(a: Path, b: Path) -> str:
+    """The first message in which two bags differ (file order): topic, index, log time; else the summary."""
+    from mcap.reader import make_reader
+
+    per_topic: dict[str, int] = {}
+    count = 0
+    for count, (x, y) in enumerate(zip(_messages(a), _messages(b))):
+        if x != y:
+            n = per_topic.get(x[0], 0)
+            other = ("the same topic and times, other bytes" if x[:3] == y[:3]
+                     else f"{y[0]} at log time {y[1]} ns (publish time {y[2]} ns)")
+            return (f"message {count} of the file (#{n} on {x[0]}, log time {x[1]} ns) differs; "
+                    f"the second bag has {other}")
+        per_topic[x[0]] = per_topic.get(x[0], 0) + 1
+    sizes = [sum(1 for _ in _messages(p)) for p in (a, b)]
+    if sizes[0] != sizes[1]:
+        return f"the bags hold {sizes[0]} and {sizes[1]} messages (equal up to message {count})"
+    with open(a, "rb") as fa, open(b, "rb") as fb:
+        ra, rb = make_reader(fa), make_reader(fb)
+        channels = [[(c.topic, c.metadata) for c in r.get_summary().channels.values()] for r in (ra, rb)]
+        if channels[0] != channels[1]:
+            return f"the messages are equal, the channels differ: {channels[0]} / {channels[1]}"
+        meta = [[(m.name, m.metadata) for m in r.iter_metadata()] for r in (ra, rb)]
+        if meta[0] != meta[1]:
+            return f"the messages are equal, the metadata records differ: {meta[0]} / {meta[1]}"
+    return "the messages, channels and metadata are equal: the layout differs"
+
+
+def test_the_same_config_records_the_same_bag_bit_for_bit(tmp_path):
+    a = _record(tmp_path / "1" / "bag")
+    b = _record(tmp_path / "2" / "bag")
+    assert a.read_bytes() == b.read_bytes(), first_difference(a, b)
+    assert (a.parent / "metadata.yaml").read_text() == (b.parent / "metadata.yaml").read_text()
+    from ros_pkgs.bag_reader import BagReader
+
+    with BagReader(a.parent) as reader:
+        (run,) = reader.metadata("bench_run")
+        assert run["log_time_clock"] == "sim"
+        assert reader.summary.statistics.message_count > 2 * 72 * 15  # 2 cycles of the whole graph
