@@ -9,3 +9,5 @@
 dyno:
   ros__parameters:
     use_sim_time: false       # the dyno owns /clock
+    clock_period_s: 0.005     # sim seconds between /clock messages (200 Hz; 0 = every block)
+    status_period_deg: 720    # /bench/status once per engine cycle, and on every state or target change

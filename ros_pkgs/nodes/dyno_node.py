@@ -2,6 +2,12 @@
 
 Commands take effect at the start of the next block the dyno computes (the lever ramp then runs in sim
 time inside sim_core.dyno, degree by degree). Bad commands are refused with a message and change nothing.
+
+/clock and /bench/status are not block topics: /clock is published when ``clock_period_s`` of sim time
+has passed since the last one (0 = every block), /bench/status at every ``status_period_deg`` crank degrees
+and whenever the state or the target changes; both always at the first and the last block. Every /clock
+and status message subscribed by the other nodes costs each of them a reception per message, so
+publishing them every block at K = 10 cost about a third of the graph's CPU (docs/performance.md).
 """
 from __future__ import annotations
 
@@ -51,6 +57,16 @@ class DynoNode(PhysicsNode):
         self.status_pub = self.add_output(topics.STATUS, BenchStatus, LATCHED)
         for topic in topics.CYLINDERS:
             self.add_input(topic, CylinderState)
+        self.declare_parameter("clock_period_s", 0.005)
+        self.declare_parameter("status_period_deg", 720)
+        self.clock_period_s = float(self.get_parameter("clock_period_s").value)
+        self.status_period_deg = int(self.get_parameter("status_period_deg").value)
+        if not (math.isfinite(self.clock_period_s) and self.clock_period_s >= 0.0):
+            raise ValueError(f"clock_period_s = {self.clock_period_s!r}: must be >= 0 s (0 = every block)")
+        if self.status_period_deg < 0:
+            raise ValueError(f"status_period_deg = {self.status_period_deg}: must be >= 0 deg (0 = every block)")
+        self._next_clock_s = -math.inf
+        self._status_sent = None       # (state, target) of the last status published
         self.state = "RUNNING"
         self.target_load_pct = math.nan
         self._pending_ramp = None      # (goal handle, target %, duration) to start at the next block
@@ -69,12 +85,24 @@ class DynoNode(PhysicsNode):
         load_pct = np.array([100.0 * self.dyno.load_fraction(k, w)
                              for k, w in zip(shaft.load_coefficient_nm_s2, shaft.speed_rad_s)])
         s_raw, b_raw = self.codec.encode(shaft, self.header(block_index, start_time_s), load_pct=load_pct)
-        end = convert.time_msg(float(shaft.time_s[-1]))
-        return {topics.SHAFT: s_raw, topics.BRAKE: b_raw, topics.CLOCK: Clock(clock=end),
-                topics.STATUS: self._status(shaft, block_index)}
+        msgs = {topics.SHAFT: s_raw, topics.BRAKE: b_raw}
+        t_end = float(shaft.time_s[-1])
+        last = self.state == "STOPPED" or (self.stop_after_blocks and block_index >= self.stop_after_blocks)
+        if block_index == 0 or last or t_end >= self._next_clock_s:
+            msgs[topics.CLOCK] = Clock(clock=convert.time_msg(t_end))
+            self._next_clock_s = t_end + self.clock_period_s
+        end_deg = self.k0 * self.K + block_index * self.K
+        on_period = self.status_period_deg == 0 or end_deg % self.status_period_deg < self.K
+        if block_index == 0 or last or on_period or self._status_sent != self._status_key():
+            msgs[topics.STATUS] = self._status(shaft, block_index)
+        return msgs
+
+    def _status_key(self) -> tuple:
+        return self.state, None if math.isnan(self.target_load_pct) else self.target_load_pct
 
     def _status(self, shaft, block_index: int) -> BenchStatus:
         w = float(shaft.speed_rad_s[-1])
+        self._status_sent = self._status_key()
         return BenchStatus(stamp=convert.time_msg(float(shaft.time_s[-1])), state=self.state,
                            scenario=str(self.get_parameter("scenario").value), block_index=block_index,
                            speed_rpm=w * RPM_PER_RAD_S,
@@ -90,11 +118,9 @@ class DynoNode(PhysicsNode):
         cylinders = [self.cyl.decode(inputs[t], fields=TORQUE_FIELDS) for t in topics.CYLINDERS]
         shaft = schedule.step_dyno(self.dyno, self.window(block_index), cylinders)
         self._last_shaft = shaft
-        msgs = self._msgs(shaft, block_index, t_start)
         if self.stop_after_blocks and block_index >= self.stop_after_blocks:
             self.state = "STOPPED"
-            msgs[topics.STATUS] = self._status(shaft, block_index)
-        return msgs
+        return self._msgs(shaft, block_index, t_start)
 
     # ---- commands -------------------------------------------------------------------------------------
     def _apply_commands(self, t_start: float) -> None:

@@ -54,7 +54,15 @@ def main(argv: list[str] | None = None) -> int:
         node.follow_bench_status(topics.STATUS, BenchStatus, LATCHED)
     code = 0
     try:
-        spin_until_done(node, stop=lambda: bool(stop))
+        import os
+        prof_dir = os.environ.get("BENCH_PROFILE_DIR")
+        if prof_dir:
+            import cProfile
+            prof = cProfile.Profile(time.thread_time)
+            prof.runcall(spin_until_done, node, stop=lambda: bool(stop))
+            prof.dump_stats(f"{prof_dir}/{node.get_name()}.prof")
+        else:
+            spin_until_done(node, stop=lambda: bool(stop))
         if node.started_at is not None and node.finished_at is not None:
             # wall time of the block exchange itself (start-up and teardown excluded), for benchmarks
             print(f"lockstep: {node.get_name()} {node.blocks_done} blocks in "
