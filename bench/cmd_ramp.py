@@ -1,4 +1,5 @@
-"""``bench ramp --to PCT --over SECONDS``: command a brake load ramp on the running bench (LoadRamp action).
+"""``bench ramp --to PCT --over SECONDS [--at SIM_TIME]``: command a brake load ramp on the running bench
+(LoadRamp action).
 
 Prints the feedback as it comes and the result; Ctrl-C cancels the ramp (the dyno then holds the load).
 Exit code 0 when the ramp completed, 1 when it was refused or cancelled.
@@ -15,6 +16,8 @@ def add_arguments(p) -> None:
     p.add_argument("--to", dest="target", type=float, required=True, metavar="PCT",
                    help="target load, %% of full-load torque at the current speed (0..110)")
     p.add_argument("--over", dest="duration", type=float, required=True, metavar="S", help="ramp time [s] (> 0)")
+    p.add_argument("--at", dest="start_time", type=float, default=0.0, metavar="S",
+                   help="start at sim time S [s] (the first block beginning at or after it); default: now")
     p.add_argument("--timeout", type=float, default=60.0, metavar="S", help="give up after S wall seconds")
 
 
@@ -39,7 +42,7 @@ def run(args) -> int:
             print(f"  t = {f.elapsed_s:6.3f} s  load {f.current_load_pct:6.1f} %  speed {f.speed_rpm:7.1f} rpm",
                   file=sys.stderr)
 
-        goal = LoadRamp.Goal(target_load_pct=args.target, duration_s=args.duration)
+        goal = LoadRamp.Goal(target_load_pct=args.target, duration_s=args.duration, start_time_s=args.start_time)
         fut = client.send_goal_async(goal, feedback_callback=on_feedback)
         deadline = time.monotonic() + args.timeout
         rclpy.spin_until_future_complete(node, fut, timeout_sec=args.timeout)

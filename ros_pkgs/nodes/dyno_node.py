@@ -1,7 +1,9 @@
 """Node ``dyno``: the hydraulic brake + shaft (sim_core.dyno), owner of /clock and of the bench commands.
 
-Commands take effect at the start of the next block the dyno computes (the lever ramp then runs in sim
-time inside sim_core.dyno, degree by degree). Bad commands are refused with a message and change nothing.
+Commands take effect at the start of the next block the dyno computes, a LoadRamp with a start time at
+the first block that begins at or after it (the lever ramp then runs in sim time inside sim_core.dyno,
+degree by degree), so a scripted ramp starts at the same block in every run. Bad commands are refused
+with a message and change nothing.
 
 /clock and /bench/status are not block topics: /clock is published when ``clock_period_s`` of sim time
 has passed since the last one (0 = every block), /bench/status at every ``status_period_deg`` crank degrees
@@ -35,12 +37,14 @@ RPM_PER_RAD_S = 30.0 / math.pi
 MAX_LOAD_PCT = 110.0
 
 
-def ramp_refusal(target_load_pct: float, duration_s: float) -> str:
+def ramp_refusal(target_load_pct: float, duration_s: float, start_time_s: float = 0.0) -> str:
     """Why a LoadRamp goal is refused ('' when it is acceptable)."""
     if not math.isfinite(target_load_pct) or not 0.0 <= target_load_pct <= MAX_LOAD_PCT:
         return f"target_load_pct = {target_load_pct!r}: must be a number in 0..{MAX_LOAD_PCT:g} %"
     if not math.isfinite(duration_s) or duration_s <= 0.0:
         return f"duration_s = {duration_s!r}: must be a positive number of seconds"
+    if not math.isfinite(start_time_s) or start_time_s < 0.0:
+        return f"start_time_s = {start_time_s!r}: must be a sim time >= 0 s (0 = at the next block)"
     return ""
 
 
@@ -69,7 +73,7 @@ class DynoNode(PhysicsNode):
         self._status_sent = None       # (state, target) of the last status published
         self.state = "RUNNING"
         self.target_load_pct = math.nan
-        self._pending_ramp = None      # (goal handle, target %, duration) to start at the next block
+        self._pending_ramp = None      # (goal handle, target %, duration, start time) waiting for its block
         self._active = None            # (goal handle, end time, target %)
         self._ramp_complete = False
         self._last_shaft = self.snap.prev.shaft
@@ -126,8 +130,8 @@ class DynoNode(PhysicsNode):
     def _apply_commands(self, t_start: float) -> None:
         from sim_core.dyno import LeverRamp
 
-        if self._pending_ramp is not None:
-            handle, target, duration = self._pending_ramp
+        if self._pending_ramp is not None and t_start >= self._pending_ramp[3]:
+            handle, target, duration, _ = self._pending_ramp
             self._pending_ramp = None
             w = float(self._last_shaft.speed_rad_s[-1])
             lever = self.dyno.lever_for_load(target / 100.0, w)
@@ -151,7 +155,7 @@ class DynoNode(PhysicsNode):
     async def _execute_ramp(self, handle):
         goal = handle.request
         result = LoadRamp.Result()
-        refusal = ramp_refusal(goal.target_load_pct, goal.duration_s)
+        refusal = ramp_refusal(goal.target_load_pct, goal.duration_s, goal.start_time_s)
         if refusal or self._active is not None or self._pending_ramp is not None:
             result.success = False
             result.message = refusal or "a ramp is already running: cancel it or call /dyno/hold first"
@@ -159,7 +163,10 @@ class DynoNode(PhysicsNode):
             handle.abort()
             return result
         self._ramp_complete = False
-        self._pending_ramp = (handle, float(goal.target_load_pct), float(goal.duration_s))
+        self._pending_ramp = (handle, float(goal.target_load_pct), float(goal.duration_s), float(goal.start_time_s))
+        if goal.start_time_s > 0.0 and goal.start_time_s < float(self._last_shaft.time_s[-1]):
+            self.get_logger().warning(f"LoadRamp start_time_s = {goal.start_time_s:.4f} s has passed "
+                                      f"(sim time {float(self._last_shaft.time_s[-1]):.4f} s): starting now")
         feedback = LoadRamp.Feedback()
         t0 = None
         while not self._ramp_complete:

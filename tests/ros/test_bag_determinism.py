@@ -1,7 +1,7 @@
 """The house rule on the node graph: the same config gives the same bag, bit for bit. `bench up` twice
-(every node its own process, the recorder under sim time) gives two byte-identical .mcap files and
-metadata.yaml files. Without the load ramp: the dyno starts a commanded ramp at the block it is computing
-when the goal arrives, which depends on wall time (docs/bags.md, "Times and determinism")."""
+(every node its own process, the recorder under sim time, the load ramp commanded through the action with
+its start time) gives two byte-identical .mcap files and metadata.yaml files (docs/bags.md, "Times and
+determinism")."""
 import subprocess
 import sys
 from pathlib import Path
@@ -14,10 +14,11 @@ SCENARIO = str(ROOT / "config" / "scenarios" / "load_ramp.yaml")
 
 
 def _record(out: Path) -> Path:
-    proc = subprocess.run([sys.executable, "-m", "bench", "up", SCENARIO, "--no-ramp", "--cycles", "2",
-                           "--set", "block_deg=10", "--out", str(out), "-q"], cwd=ROOT, capture_output=True,
-                          text=True, timeout=900)
+    proc = subprocess.run([sys.executable, "-m", "bench", "up", SCENARIO, "--cycles", "3", "--set", "block_deg=10",
+                           "--set", "ramp_start_cycle=1", "--set", "ramp_time_s=0.1", "--out", str(out), "-q"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "LoadRamp: ramp complete" in proc.stderr, proc.stderr[-3000:]
     return out / f"{out.name}_0.mcap"
 
 
@@ -68,4 +69,10 @@ def test_the_same_config_records_the_same_bag_bit_for_bit(tmp_path):
     with BagReader(a.parent) as reader:
         (run,) = reader.metadata("bench_run")
         assert run["log_time_clock"] == "sim"
-        assert reader.summary.statistics.message_count > 2 * 72 * 15  # 2 cycles of the whole graph
+        assert reader.summary.statistics.message_count > 3 * 72 * 15  # 3 cycles of the whole graph
+    states = set()
+    from mcap_ros2.reader import read_ros2_messages
+
+    for m in read_ros2_messages(str(a), topics=["/bench/status"]):
+        states.add(m.ros_msg.state)
+    assert "RAMPING" in states, states  # the ramp ran inside the recording
