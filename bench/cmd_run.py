@@ -60,6 +60,10 @@ def run(args) -> int:
         print(f"bench run: the run failed: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
     write_run(out, result)
+    from sim_core.cycle_plots import plot_cycles
+    from sim_core.run_io import read_cycles
+
+    figure = plot_cycles(read_cycles(out), out / "cycles.png", f"bench run {path.name} ({loaded.scenario.kind})")
     last = result.last
     print(f"bench run: {'converged' if result.last_converged else 'NOT converged'}; last cycle: "
           f"{last['speed_rpm']:.1f} rpm, {last['torque_nm']:.1f} N m, {last['power_kw']:.1f} kW, "
@@ -68,6 +72,7 @@ def run(args) -> int:
           f"({result.wall_s:.1f} s)", file=sys.stderr)
     for note in result.notes:
         print(f"bench run: note: {note}", file=sys.stderr)
+    print(f"bench run: cycle-by-cycle figure {figure}", file=sys.stderr)
     print(out)
     if args.analyse:
         return _analyse(out)

@@ -51,5 +51,11 @@ def run(args) -> int:
               file=sys.stderr)
         print("  " + "\n  ".join(result.graph.stderr[name].strip().splitlines()[-5:]), file=sys.stderr)
     if not args.no_record:
-        print_report(result.bag)
+        report = print_report(result.bag)
+        if report["rows"]:
+            from sim_core.cycle_plots import plot_cycles
+
+            figure = plot_cycles(report["rows"], result.run_dir / "cycles.png",
+                                 f"bench up {path.name}: {result.bag.name} (from /daq/cycle)")
+            print(f"bench up: cycle-by-cycle figure {figure}", file=sys.stderr)
     return 1 if failed else (130 if result.graph.interrupted else 0)

@@ -52,4 +52,6 @@ def print_report(bag: Path, file=sys.stdout) -> dict:
         mean = sum(vals) / len(vals) if vals else math.nan
         table[key] = mean
         print(f"{key:34s}" + "".join(f"{v:7.2f}" for v in vals) + f"{mean:8.2f}", file=file)
-    return {"cycles": len(cycles), "second_law": table}
+    rows = [{"cycle": c.cycle, **{key: getattr(c, key) for key, _, _ in CYCLE_COLUMNS[1:]},
+             "fuel_mg": list(c.fuel_mg), "pmax_main_bar": list(c.pmax_main_bar)} for c in cycles]
+    return {"cycles": len(cycles), "second_law": table, "rows": rows}
