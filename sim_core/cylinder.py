@@ -136,6 +136,10 @@ def manifold_vector(p_pa: float, t_k: float, y) -> np.ndarray:
     return out
 
 
+# manifold vectors of the latest manifold states (intake and exhaust of the current block), all cylinders
+_MANIFOLD_CACHE: dict[tuple, np.ndarray] = {}
+
+
 def cycle_of(cylinder: int, theta_deg) -> np.ndarray:
     """Cycle index ⌊(θ − offset)/720⌋ + 1 of samples at engine angles θ (same as fuel_pump.cycle_index)."""
     return np.floor((np.asarray(theta_deg, dtype=np.float64) - cylinder_offset_deg(cylinder)) / 720.0).astype(
@@ -156,7 +160,6 @@ class Cylinder:
         self.theta_deg = 0
         self.state = self._initial_state()
         self._last_out = None
-        self._man_cache = [None, None]
 
     # ------------------------------------------------------------------------------------------------
     def _initial_state(self) -> np.ndarray:
@@ -227,14 +230,18 @@ class Cylinder:
             newest = max(k[0] for k in self._seen)
             self._seen = {k for k in self._seen if k[0] >= newest - 4}
 
-    def _manifold(self, which: int, state) -> np.ndarray:
+    @staticmethod
+    def _manifold(state) -> np.ndarray:
+        """Packed manifold vector of (p, T, y), shared by every cylinder that sees the same state in one
+        block (a pure function of the key, so sharing changes no bit)."""
         y = state[2]
         key = (float(state[0]), float(state[1]), float(y[0]), float(y[1]), float(y[2]), float(y[3]))
-        cached = self._man_cache[which]
-        if cached is None or cached[0] != key:
-            cached = (key, manifold_vector(key[0], key[1], np.array(key[2:])))
-            self._man_cache[which] = cached
-        return cached[1]
+        vec = _MANIFOLD_CACHE.get(key)
+        if vec is None:
+            if len(_MANIFOLD_CACHE) >= 8:
+                _MANIFOLD_CACHE.clear()
+            vec = _MANIFOLD_CACHE[key] = manifold_vector(key[0], key[1], np.array(key[2:]))
+        return vec
 
     def advance(self, window: BlockWindow, speed_rad_s: float, intake, exhaust,
                 commands: list | None = None) -> CylinderOutput:
@@ -247,8 +254,8 @@ class Cylinder:
             raise ValueError(f"cylinder {self.cylinder}: speed must be > 0, got {speed_rad_s!r}")
         self._accept(commands)
         k = int(window.n_deg)
-        man_i = self._manifold(0, intake)
-        man_e = self._manifold(1, exhaust)
+        man_i = self._manifold(intake)
+        man_e = self._manifold(exhaust)
         out = np.empty((ck.NOUT, k))
         ck.run_block(self._P, self._FP, self.state, int(window.start_deg), k, int(self.offset), omega, man_i,
                      man_e, self._cmds, out)
