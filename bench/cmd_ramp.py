@@ -18,6 +18,8 @@ def add_arguments(p) -> None:
     p.add_argument("--over", dest="duration", type=float, required=True, metavar="S", help="ramp time [s] (> 0)")
     p.add_argument("--at", dest="start_time", type=float, default=0.0, metavar="S",
                    help="start at sim time S [s] (the first block beginning at or after it); default: now")
+    p.add_argument("--at-speed", dest="reference_speed", type=float, default=0.0, metavar="RPM",
+                   help="take the target as %% of full-load torque at RPM (default: the current speed)")
     p.add_argument("--timeout", type=float, default=60.0, metavar="S", help="give up after S wall seconds")
 
 
@@ -42,7 +44,8 @@ def run(args) -> int:
             print(f"  t = {f.elapsed_s:6.3f} s  load {f.current_load_pct:6.1f} %  speed {f.speed_rpm:7.1f} rpm",
                   file=sys.stderr)
 
-        goal = LoadRamp.Goal(target_load_pct=args.target, duration_s=args.duration, start_time_s=args.start_time)
+        goal = LoadRamp.Goal(target_load_pct=args.target, duration_s=args.duration, start_time_s=args.start_time,
+                             reference_speed_rpm=args.reference_speed)
         fut = client.send_goal_async(goal, feedback_callback=on_feedback)
         deadline = time.monotonic() + args.timeout
         rclpy.spin_until_future_complete(node, fut, timeout_sec=args.timeout)

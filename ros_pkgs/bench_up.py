@@ -5,13 +5,13 @@
 2. The graph comes up from that snapshot, every node its own process: dyno, fuel_pump, turbocharger,
    cylinder_1..6, plus analyser, daq and the recorder writing ``bags/<run>/``.
 3. The console (this process) follows /bench/status and, for a load-ramp scenario, sends the ramp
-   through the /dyno/load_ramp action as soon as the dyno answers, with a start time ``ramp_start_cycle``
-   engine cycles (at the warm-up speed) after the snapshot, so the ramp starts at the same block in every
-   run; the graph stops after ``ramp_start_cycle + transient_cycles`` cycles.
+   through the /dyno/load_ramp action as soon as the dyno answers: ``sim_core.scenarios.ramp_command``,
+   the same start time, duration and reference speed as ``bench run`` uses, so the graph run equals the
+   in-process one whenever the goal arrived; the graph stops after ``ramp_start_cycle + transient_cycles``
+   cycles.
 """
 from __future__ import annotations
 
-import math
 import subprocess
 import sys
 import time
@@ -19,8 +19,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sim_core.config import REPO_ROOT
-
-RPM_PER_RAD_S = 30.0 / math.pi
 
 
 @dataclass
@@ -57,8 +55,7 @@ def next_bag_dir(name: str) -> Path:
 class Console:
     """The launcher's own node: follows the bench status, sends the load ramp, prints progress."""
 
-    def __init__(self, sc, blocks_per_cycle: int, quiet: bool = False, ramp: bool = True,
-                 ramp_start_time_s: float = 0.0):
+    def __init__(self, blocks_per_cycle: int, quiet: bool = False, ramp_command=None):
         import rclpy
         from bench_msgs.action import LoadRamp
         from bench_msgs.msg import BenchStatus
@@ -70,11 +67,9 @@ class Console:
 
         self.rclpy = rclpy
         self.node = Node("bench_console")
-        self.sc = sc
         self.bpc = blocks_per_cycle
         self.quiet = quiet
-        self.ramp = ramp
-        self.ramp_start_time_s = ramp_start_time_s
+        self.ramp_command = ramp_command  # sim_core.scenarios.RampCommand to send, or None
         self.status = None
         self.last_cycle = -1
         self.node.create_subscription(BenchStatus, topics.STATUS, self._on_status, LATCHED)
@@ -95,12 +90,12 @@ class Console:
 
     def tick(self) -> None:
         self.rclpy.spin_once(self.node, timeout_sec=0.05)
-        sc = self.sc
-        if self.ramp and sc.kind == "load_ramp" and self.goal_future is None and self.client.server_is_ready():
-            goal = self.LoadRamp.Goal(target_load_pct=float(sc.target_load_pct), duration_s=float(sc.ramp_time_s),
-                                      start_time_s=self.ramp_start_time_s)
-            print(f"bench up: LoadRamp -> {goal.target_load_pct:g} % over {goal.duration_s:g} s from sim time "
-                  f"{goal.start_time_s:.4f} s", file=sys.stderr)
+        cmd = self.ramp_command
+        if cmd is not None and self.goal_future is None and self.client.server_is_ready():
+            goal = self.LoadRamp.Goal(target_load_pct=cmd.target_load_pct, duration_s=cmd.duration_s,
+                                      start_time_s=cmd.start_time_s, reference_speed_rpm=cmd.reference_speed_rpm)
+            print(f"bench up: LoadRamp -> {goal.target_load_pct:g} % (at {goal.reference_speed_rpm:g} rpm) over "
+                  f"{goal.duration_s:g} s from sim time {goal.start_time_s:.4f} s", file=sys.stderr)
             self.goal_future = self.client.send_goal_async(goal)
         if self.goal_future is not None and self.goal_future.done() and self.result_future is None:
             handle = self.goal_future.result()
@@ -121,6 +116,7 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
 
     from ros_pkgs import launcher, topics
     from sim_core import snapshot
+    from sim_core.scenarios import ramp_command
 
     sc = loaded.scenario
     t0 = time.monotonic()
@@ -165,9 +161,7 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
     print(f"bench up: graph of {len(launcher.PHYSICS_NODES)} physics nodes + {len(extra)} for {n_cycles} cycles "
           f"(K = {sc.block_deg} deg){' -> ' + str(bag) if record else ''}", file=sys.stderr)
     rclpy.init()
-    shaft = plant.prev.shaft
-    ramp_start = float(shaft.time_s[-1]) + sc.ramp_start_cycle * 4.0 * math.pi / float(shaft.speed_rad_s[-1])
-    console = Console(sc, bpc, quiet, ramp, ramp_start)
+    console = Console(bpc, quiet, ramp_command(plant, sc) if ramp and sc.kind == "load_ramp" else None)
     try:
         graph = launcher.launch_graph(snap, n_blocks, observers=observers, extra=extra, log_dir=run_dir,
                                       on_tick=console.tick, single_process=single_process)

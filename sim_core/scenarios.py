@@ -227,22 +227,45 @@ def set_free_equilibrium(plant: Plant, sc: Scenario, last: dict) -> dict:
             "rack_mm": g.z, "speed_rpm": last["speed_rpm"], "torque_nm": torque}
 
 
+@dataclass(frozen=True)
+class RampCommand:
+    """The scenario's load ramp as a command (the fields of the LoadRamp action goal): from sim time
+    ``start_time_s`` the brake lever moves in ``duration_s`` to the lever whose k_L absorbs
+    ``target_load_pct`` % of the full-load torque at ``reference_speed_rpm``."""
+
+    target_load_pct: float
+    duration_s: float
+    start_time_s: float
+    reference_speed_rpm: float
+
+    def lever_ramp(self, dyno):
+        """The dyno's LeverRamp for this command (ValueError when no lever absorbs the target)."""
+        from .dyno import LeverRamp
+
+        w_ref = self.reference_speed_rpm / RPM_PER_RAD_S
+        lever = dyno.lever_for_load_coefficient(dyno.load_coefficient_for_load(self.target_load_pct / 100.0, w_ref))
+        return LeverRamp(self.start_time_s, self.duration_s, lever)
+
+
+def ramp_command(plant: Plant, sc: Scenario) -> RampCommand:
+    """The ramp of a load-ramp scenario once its steady state is solved: it starts ``ramp_start_cycle``
+    engine cycles (at the last steady cycle's mean speed) after the current sim time. ``bench up`` sends
+    exactly this through the LoadRamp action, so the graph and ``bench run`` ramp alike."""
+    cycle_s = 4.0 * math.pi / (plant.cycles[-1]["speed_rpm"] / RPM_PER_RAD_S)
+    return RampCommand(float(sc.target_load_pct), float(sc.ramp_time_s),
+                       plant.c.dyno.time + sc.ramp_start_cycle * cycle_s, float(sc.load_speed_rpm))
+
+
 def run_transient(plant: Plant, sc: Scenario, progress: ProgressFn | None = None) -> float:
     """Release the speed hold, ramp the brake lever, run sc.transient_cycles cycles with the governor free."""
-    from .dyno import LeverRamp
-
     dyno = plant.c.dyno
     dyno.hold_speed(None)
     plant.start_trace()
-    w_ref = sc.load_speed_rpm / RPM_PER_RAD_S
-    k_target = dyno.load_coefficient_for_load(sc.target_load_pct / 100.0, w_ref)
     try:
-        lever_target = dyno.lever_for_load_coefficient(k_target)
+        ramp = ramp_command(plant, sc).lever_ramp(dyno)
     except ValueError as exc:
         raise ConfigError(f"target_load_pct = {sc.target_load_pct!r}: {exc}") from None
-    cycle_s = 4.0 * math.pi / (plant.cycles[-1]["speed_rpm"] / RPM_PER_RAD_S)
-    t0 = dyno.time + sc.ramp_start_cycle * cycle_s
-    dyno.set_lever_ramp(LeverRamp(t0, sc.ramp_time_s, lever_target))
+    dyno.set_lever_ramp(ramp)
     prev = plant.cycles[-1]
     res = math.inf
     for n in range(1, sc.transient_cycles + 1):

@@ -1,9 +1,10 @@
 """Node ``dyno``: the hydraulic brake + shaft (sim_core.dyno), owner of /clock and of the bench commands.
 
-Commands take effect at the start of the next block the dyno computes, a LoadRamp with a start time at
-the first block that begins at or after it (the lever ramp then runs in sim time inside sim_core.dyno,
-degree by degree), so a scripted ramp starts at the same block in every run. Bad commands are refused
-with a message and change nothing.
+Commands take effect at the start of the next block the dyno computes. A LoadRamp is installed there as
+a sim_core LeverRamp from its ``start_time_s`` (or that block's start, if later); the lever then moves in
+sim time inside sim_core.dyno, degree by degree. A goal that arrives before its start time therefore
+gives the same run whenever it arrived, the same as ``bench run`` of the scenario (``ramp_command``).
+Bad commands are refused with a message and change nothing.
 
 /clock and /bench/status are not block topics: /clock is published when ``clock_period_s`` of sim time
 has passed since the last one (0 = every block), /bench/status at every ``status_period_deg`` crank degrees
@@ -13,6 +14,7 @@ publishing them every block at K = 10 cost about a third of the graph's CPU (doc
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -28,6 +30,7 @@ from ros_pkgs import convert, topics
 from ros_pkgs.cdr_codec import RecordCodec
 from ros_pkgs.nodes.physics_node import PhysicsNode
 from sim_core import schedule
+from sim_core.scenarios import RampCommand
 from sim_core.records import CylinderOutput, ShaftOutput
 
 TORQUE_FIELDS = ("gas_torque_nm", "inertia_torque_nm", "friction_torque_nm")
@@ -37,7 +40,8 @@ RPM_PER_RAD_S = 30.0 / math.pi
 MAX_LOAD_PCT = 110.0
 
 
-def ramp_refusal(target_load_pct: float, duration_s: float, start_time_s: float = 0.0) -> str:
+def ramp_refusal(target_load_pct: float, duration_s: float, start_time_s: float = 0.0,
+                 reference_speed_rpm: float = 0.0) -> str:
     """Why a LoadRamp goal is refused ('' when it is acceptable)."""
     if not math.isfinite(target_load_pct) or not 0.0 <= target_load_pct <= MAX_LOAD_PCT:
         return f"target_load_pct = {target_load_pct!r}: must be a number in 0..{MAX_LOAD_PCT:g} %"
@@ -45,6 +49,8 @@ def ramp_refusal(target_load_pct: float, duration_s: float, start_time_s: float 
         return f"duration_s = {duration_s!r}: must be a positive number of seconds"
     if not math.isfinite(start_time_s) or start_time_s < 0.0:
         return f"start_time_s = {start_time_s!r}: must be a sim time >= 0 s (0 = at the next block)"
+    if not math.isfinite(reference_speed_rpm) or reference_speed_rpm < 0.0:
+        return f"reference_speed_rpm = {reference_speed_rpm!r}: must be >= 0 rpm (0 = the current speed)"
     return ""
 
 
@@ -73,8 +79,8 @@ class DynoNode(PhysicsNode):
         self._status_sent = None       # (state, target) of the last status published
         self.state = "RUNNING"
         self.target_load_pct = math.nan
-        self._pending_ramp = None      # (goal handle, target %, duration, start time) waiting for its block
-        self._active = None            # (goal handle, end time, target %)
+        self._pending_ramp = None      # (goal handle, RampCommand) to install at the next block
+        self._active = None            # (goal handle, start time, end time, target %)
         self._ramp_complete = False
         self._last_shaft = self.snap.prev.shaft
         ActionServer(self, LoadRamp, topics.LOAD_RAMP, execute_callback=self._execute_ramp,
@@ -128,18 +134,20 @@ class DynoNode(PhysicsNode):
 
     # ---- commands -------------------------------------------------------------------------------------
     def _apply_commands(self, t_start: float) -> None:
-        from sim_core.dyno import LeverRamp
-
-        if self._pending_ramp is not None and t_start >= self._pending_ramp[3]:
-            handle, target, duration, _ = self._pending_ramp
+        if self._pending_ramp is not None:
+            handle, cmd = self._pending_ramp
             self._pending_ramp = None
-            w = float(self._last_shaft.speed_rad_s[-1])
-            lever = self.dyno.lever_for_load(target / 100.0, w)
-            self.dyno.set_lever_ramp(LeverRamp(t_start, duration, lever))
-            self._active = (handle, t_start + duration, target)
-            self.state, self.target_load_pct = "RAMPING", target
+            if cmd.start_time_s < t_start:
+                cmd = dataclasses.replace(cmd, start_time_s=t_start)
+            if cmd.reference_speed_rpm == 0.0:
+                cmd = dataclasses.replace(cmd, reference_speed_rpm=float(self._last_shaft.speed_rad_s[-1])
+                                          * RPM_PER_RAD_S)
+            self.dyno.set_lever_ramp(cmd.lever_ramp(self.dyno))
+            self._active = (handle, cmd.start_time_s, cmd.start_time_s + cmd.duration_s, cmd.target_load_pct)
         if self._active is not None:
-            handle, t_end, target = self._active
+            handle, t_ramp, t_end, target = self._active
+            if t_start >= t_ramp and self.state != "RAMPING":
+                self.state, self.target_load_pct = "RAMPING", target
             if t_start >= t_end:
                 self._active = None
                 self.state = "RUNNING"
@@ -155,7 +163,7 @@ class DynoNode(PhysicsNode):
     async def _execute_ramp(self, handle):
         goal = handle.request
         result = LoadRamp.Result()
-        refusal = ramp_refusal(goal.target_load_pct, goal.duration_s, goal.start_time_s)
+        refusal = ramp_refusal(goal.target_load_pct, goal.duration_s, goal.start_time_s, goal.reference_speed_rpm)
         if refusal or self._active is not None or self._pending_ramp is not None:
             result.success = False
             result.message = refusal or "a ramp is already running: cancel it or call /dyno/hold first"
@@ -163,12 +171,12 @@ class DynoNode(PhysicsNode):
             handle.abort()
             return result
         self._ramp_complete = False
-        self._pending_ramp = (handle, float(goal.target_load_pct), float(goal.duration_s), float(goal.start_time_s))
+        self._pending_ramp = (handle, RampCommand(float(goal.target_load_pct), float(goal.duration_s),
+                                                  float(goal.start_time_s), float(goal.reference_speed_rpm)))
         if goal.start_time_s > 0.0 and goal.start_time_s < float(self._last_shaft.time_s[-1]):
             self.get_logger().warning(f"LoadRamp start_time_s = {goal.start_time_s:.4f} s has passed "
                                       f"(sim time {float(self._last_shaft.time_s[-1]):.4f} s): starting now")
         feedback = LoadRamp.Feedback()
-        t0 = None
         while not self._ramp_complete:
             if handle.is_cancel_requested:
                 self._pending_ramp = None
@@ -179,9 +187,8 @@ class DynoNode(PhysicsNode):
                 return result
             shaft = self._last_shaft
             t = float(shaft.time_s[-1])
-            t0 = t if t0 is None and self._active is not None else t0
             w = float(shaft.speed_rad_s[-1])
-            feedback.elapsed_s = 0.0 if t0 is None else t - t0
+            feedback.elapsed_s = 0.0 if self._active is None else max(0.0, t - self._active[1])
             feedback.current_load_pct = 100.0 * self.dyno.load_fraction(float(shaft.load_coefficient_nm_s2[-1]), w)
             feedback.speed_rpm = w * RPM_PER_RAD_S
             handle.publish_feedback(feedback)

@@ -93,3 +93,36 @@ def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
                 np.testing.assert_array_equal(np.frombuffer(getattr(msg.pre, f"{name}_j")), getattr(rates.pre, name),
                                               err_msg=f"cylinder {i + 1} block {b} pre.{name}")
             np.testing.assert_array_equal(np.frombuffer(msg.main.throat_flow_j), rates.throat_flow)
+
+
+def test_bench_up_of_a_load_ramp_equals_bench_run(tmp_path):
+    """The scripted scenario end to end: `bench up` (every node its own process, the recorder on, the ramp
+    sent through the LoadRamp action) records the same shaft speed and cylinder pressures, bit for bit, as
+    `bench run` of the same scenario computes in-process."""
+    import math
+    import subprocess
+
+    from ros_pkgs.bench_report import read_topics
+    from sim_core.scenario_config import load_scenario
+    from sim_core.scenarios import run_scenario
+
+    scenario = ROOT / "config" / "scenarios" / "load_ramp.yaml"
+    overrides = ["block_deg=10", "ramp_start_cycle=1", "ramp_time_s=0.1", "transient_cycles=3"]
+    trace = run_scenario(load_scenario(scenario, overrides)).plant.trace()
+    bag = tmp_path / "bag"
+    proc = subprocess.run([sys.executable, "-m", "bench", "up", str(scenario), *sum((["--set", o] for o in overrides),
+                                                                                   []),
+                           "--cycles", "3", "--out", str(bag), "-q"], cwd=ROOT, capture_output=True, text=True,
+                          timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "LoadRamp: ramp complete" in proc.stderr, proc.stderr[-3000:]
+    msgs = read_topics(bag, [topics.SHAFT, topics.CYLINDERS[0]])
+
+    def joined(topic, get):
+        return np.concatenate([get(m) for m in msgs[topic] if m.header.block_index >= 1])
+
+    speed_rpm = joined(topics.SHAFT, lambda m: m.speed_rad_s) * (30.0 / math.pi)
+    assert len(speed_rpm) == 3 * 720 == len(trace["speed_rpm"])
+    np.testing.assert_array_equal(speed_rpm, trace["speed_rpm"])
+    np.testing.assert_array_equal(joined(topics.CYLINDERS[0], lambda m: m.main.p_pa) * 1e-5, trace["p_main_bar_1"])
+    assert speed_rpm.min() < speed_rpm[0] - 5.0  # the ramp loaded the engine inside the compared window
