@@ -2,10 +2,12 @@
 (every node its own process, the recorder under sim time, the load ramp commanded through the action with
 its start time) gives two byte-identical .mcap files and metadata.yaml files (docs/bags.md, "Times and
 determinism")."""
+import math
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytestmark = pytest.mark.ros
@@ -70,9 +72,19 @@ def test_the_same_config_records_the_same_bag_bit_for_bit(tmp_path):
         (run,) = reader.metadata("bench_run")
         assert run["log_time_clock"] == "sim"
         assert reader.summary.statistics.message_count > 3 * 72 * 15  # 3 cycles of the whole graph
-    states = set()
     from mcap_ros2.reader import read_ros2_messages
 
-    for m in read_ros2_messages(str(a), topics=["/bench/status"]):
-        states.add(m.ros_msg.state)
-    assert "RAMPING" in states, states  # the ramp ran inside the recording
+    status = [m.ros_msg for m in read_ros2_messages(str(a), topics=["/bench/status"])]
+    assert "RAMPING" in {s.state for s in status}, [s.state for s in status]  # the ramp ran inside the recording
+    # /bench/status: the first and last block, every cycle boundary (72 blocks at K = 10) and each change of
+    # state or target, nothing else (config/nodes.yaml status_period_deg: 720)
+    def key(s):
+        return s.state, None if math.isnan(s.target_load_pct) else s.target_load_pct
+
+    blocks = [int(s.block_index) for s in status]
+    changes = {int(s.block_index) for prev, s in zip(status, status[1:]) if key(s) != key(prev)}
+    assert changes and set(blocks) == {0, 72, 144, 216} | changes, (blocks, changes)
+    # /clock: every clock_period_s (0.005 s) of sim time, plus the last block
+    clock = [m.ros_msg.clock.sec + 1e-9 * m.ros_msg.clock.nanosec for m in read_ros2_messages(str(a), topics=["/clock"])]
+    gaps = np.diff(clock[:-1])
+    assert len(clock) > 50 and gaps.min() >= 0.005 and gaps.max() < 0.005 + 0.0015, (len(clock), gaps.min(), gaps.max())
