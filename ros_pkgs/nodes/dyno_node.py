@@ -178,6 +178,13 @@ class DynoNode(PhysicsNode):
                                       f"(sim time {float(self._last_shaft.time_s[-1]):.4f} s): starting now")
         feedback = LoadRamp.Feedback()
         while not self._ramp_complete:
+            if not self._owns(handle) or self.finished:   # /dyno/hold or /dyno/stop took over
+                handle.abort()
+                result.success = False
+                result.message = "stopped: the bench is stopping" if self.finished else "interrupted by /dyno/hold"
+                result.final_load_pct = 100.0 * self.dyno.load_fraction(
+                    float(self._last_shaft.load_coefficient_nm_s2[-1]), float(self._last_shaft.speed_rad_s[-1]))
+                return result
             if handle.is_cancel_requested:
                 self._pending_ramp = None
                 self._active = None
@@ -200,6 +207,10 @@ class DynoNode(PhysicsNode):
         result.final_load_pct = 100.0 * self.dyno.load_fraction(float(shaft.load_coefficient_nm_s2[-1]), w)
         result.final_speed_rpm = w * RPM_PER_RAD_S
         return result
+
+    def _owns(self, handle) -> bool:
+        """Whether goal ``handle`` is the ramp waiting for its block or the one running."""
+        return any(entry is not None and entry[0] is handle for entry in (self._pending_ramp, self._active))
 
     async def _sleep_a_block(self) -> None:
         """Yield to the executor until the dyno has completed another block."""

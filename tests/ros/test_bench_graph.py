@@ -163,7 +163,7 @@ def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
     import rclpy
     from bench_msgs.action import LoadRamp
     from bench_msgs.msg import BrakeState
-    from bench_msgs.srv import Stop
+    from bench_msgs.srv import Hold, Stop
     from rclpy.action import ActionClient
     from rclpy.node import Node
 
@@ -194,6 +194,20 @@ def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
         while time.monotonic() < t_end:
             rclpy.spin_once(node, timeout_sec=0.05)
         assert levers and len(set(levers)) == 1, "a refused command moved the brake lever"
+        # a ramp armed for later, then /dyno/hold: the goal ends (not succeeded) and the lever stays
+        fut = client.send_goal_async(LoadRamp.Goal(target_load_pct=60.0, duration_s=0.1, start_time_s=1.0e4))
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=30)
+        assert fut.result().accepted
+        res_fut = fut.result().get_result_async()
+        hold = node.create_client(Hold, topics.HOLD)
+        assert hold.wait_for_service(timeout_sec=10)
+        hold_fut = hold.call_async(Hold.Request())
+        rclpy.spin_until_future_complete(node, hold_fut, timeout_sec=10)
+        assert hold_fut.result().success
+        rclpy.spin_until_future_complete(node, res_fut, timeout_sec=30)
+        res = res_fut.result().result
+        assert not res.success and "hold" in res.message, res.message
+        assert len(set(levers)) == 1, "the held ramp moved the brake lever"
         stop = node.create_client(Stop, topics.STOP)
         assert stop.wait_for_service(timeout_sec=10)
         fut = stop.call_async(Stop.Request(reason="test done"))
