@@ -82,7 +82,7 @@ class DynoNode(PhysicsNode):
         self._pending_ramp = None      # (goal handle, RampCommand) to install at the next block
         self._active = None            # (goal handle, start time, end time, target %)
         self._ramp_complete = False
-        self._last_shaft = self.snap.prev.shaft
+        self._last_shaft = self._ramp_end_shaft = self.snap.prev.shaft
         ActionServer(self, LoadRamp, topics.LOAD_RAMP, execute_callback=self._execute_ramp,
                      goal_callback=lambda goal: GoalResponse.ACCEPT,
                      cancel_callback=lambda handle: CancelResponse.ACCEPT)
@@ -152,6 +152,7 @@ class DynoNode(PhysicsNode):
                 self._active = None
                 self.state = "RUNNING"
                 self._ramp_complete = True
+                self._ramp_end_shaft = self._last_shaft  # the result reports this block start, not wall timing
 
     def _hold_here(self) -> float:
         t = float(self._last_shaft.time_s[-1])
@@ -200,7 +201,7 @@ class DynoNode(PhysicsNode):
             feedback.speed_rpm = w * RPM_PER_RAD_S
             handle.publish_feedback(feedback)
             await self._sleep_a_block()
-        shaft = self._last_shaft
+        shaft = self._ramp_end_shaft
         w = float(shaft.speed_rad_s[-1])
         handle.succeed()
         result.success, result.message = True, "ramp complete"
