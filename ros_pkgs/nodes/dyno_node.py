@@ -82,6 +82,7 @@ class DynoNode(PhysicsNode):
         self._pending_ramp = None      # (goal handle, RampCommand) to install at the next block
         self._active = None            # (goal handle, start time, end time, target %)
         self._ramp_complete = False
+        self._ramp_errors: dict[int, str] = {}   # id(goal handle) -> why its ramp could not be installed
         self._last_shaft = self._ramp_end_shaft = self.snap.prev.shaft
         ActionServer(self, LoadRamp, topics.LOAD_RAMP, execute_callback=self._execute_ramp,
                      goal_callback=lambda goal: GoalResponse.ACCEPT,
@@ -139,11 +140,12 @@ class DynoNode(PhysicsNode):
             self._pending_ramp = None
             if cmd.start_time_s < t_start:
                 cmd = dataclasses.replace(cmd, start_time_s=t_start)
-            if cmd.reference_speed_rpm == 0.0:
-                cmd = dataclasses.replace(cmd, reference_speed_rpm=float(self._last_shaft.speed_rad_s[-1])
-                                          * RPM_PER_RAD_S)
-            self.dyno.set_lever_ramp(cmd.lever_ramp(self.dyno))
-            self._active = (handle, cmd.start_time_s, cmd.start_time_s + cmd.duration_s, cmd.target_load_pct)
+            try:
+                self.dyno.set_lever_ramp(self._with_speed(cmd).lever_ramp(self.dyno))
+            except ValueError as exc:   # the brake cannot absorb it at this speed: refuse, change nothing
+                self._ramp_errors[id(handle)] = f"refused at sim time {t_start:.4f} s: {exc}"
+            else:
+                self._active = (handle, cmd.start_time_s, cmd.start_time_s + cmd.duration_s, cmd.target_load_pct)
         if self._active is not None:
             handle, t_ramp, t_end, target = self._active
             if t_start >= t_ramp and self.state != "RAMPING":
@@ -153,6 +155,12 @@ class DynoNode(PhysicsNode):
                 self.state = "RUNNING"
                 self._ramp_complete = True
                 self._ramp_end_shaft = self._last_shaft  # the result reports this block start, not wall timing
+
+    def _with_speed(self, cmd: RampCommand) -> RampCommand:
+        """``cmd`` with reference speed 0 replaced by the current shaft speed."""
+        if cmd.reference_speed_rpm != 0.0:
+            return cmd
+        return dataclasses.replace(cmd, reference_speed_rpm=float(self._last_shaft.speed_rad_s[-1]) * RPM_PER_RAD_S)
 
     def _hold_here(self) -> float:
         t = float(self._last_shaft.time_s[-1])
@@ -165,6 +173,14 @@ class DynoNode(PhysicsNode):
         goal = handle.request
         result = LoadRamp.Result()
         refusal = ramp_refusal(goal.target_load_pct, goal.duration_s, goal.start_time_s, goal.reference_speed_rpm)
+        cmd = RampCommand(float(goal.target_load_pct), float(goal.duration_s), float(goal.start_time_s),
+                          float(goal.reference_speed_rpm))
+        if not refusal:
+            at = self._with_speed(cmd)
+            try:
+                at.lever_ramp(self.dyno)
+            except ValueError as exc:  # beyond the brake at that speed
+                refusal = f"target_load_pct = {cmd.target_load_pct!r} at {at.reference_speed_rpm:.0f} rpm: {exc}"
         if refusal or self._active is not None or self._pending_ramp is not None:
             result.success = False
             result.message = refusal or "a ramp is already running: cancel it or call /dyno/hold first"
@@ -172,8 +188,7 @@ class DynoNode(PhysicsNode):
             handle.abort()
             return result
         self._ramp_complete = False
-        self._pending_ramp = (handle, RampCommand(float(goal.target_load_pct), float(goal.duration_s),
-                                                  float(goal.start_time_s), float(goal.reference_speed_rpm)))
+        self._pending_ramp = (handle, cmd)
         if goal.start_time_s > 0.0 and goal.start_time_s < float(self._last_shaft.time_s[-1]):
             self.get_logger().warning(f"LoadRamp start_time_s = {goal.start_time_s:.4f} s has passed "
                                       f"(sim time {float(self._last_shaft.time_s[-1]):.4f} s): starting now")
@@ -182,7 +197,8 @@ class DynoNode(PhysicsNode):
             if not self._owns(handle) or self.finished:   # /dyno/hold or /dyno/stop took over
                 handle.abort()
                 result.success = False
-                result.message = "stopped: the bench is stopping" if self.finished else "interrupted by /dyno/hold"
+                result.message = ("stopped: the bench is stopping" if self.finished else
+                                  self._ramp_errors.pop(id(handle), "interrupted by /dyno/hold"))
                 result.final_load_pct = 100.0 * self.dyno.load_fraction(
                     float(self._last_shaft.load_coefficient_nm_s2[-1]), float(self._last_shaft.speed_rad_s[-1]))
                 return result

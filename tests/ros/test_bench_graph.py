@@ -178,18 +178,20 @@ def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
         node.create_subscription(BrakeState, topics.BRAKE, lambda m: levers.extend(m.brake_lever), LOCKSTEP_QOS)
         client = ActionClient(node, LoadRamp, topics.LOAD_RAMP)
         assert client.wait_for_server(timeout_sec=30)
-        for target, duration, start, field in [
-                (-5.0, 0.2, 0.0, "target_load_pct"), (120.0, 0.2, 0.0, "target_load_pct"),
-                (math.nan, 0.2, 0.0, "target_load_pct"), (75.0, 0.0, 0.0, "duration_s"),
-                (75.0, -1.0, 0.0, "duration_s"), (75.0, math.nan, 0.0, "duration_s"),
-                (75.0, 0.2, -1.0, "start_time_s"), (75.0, 0.2, math.nan, "start_time_s")]:
+        for target, duration, start, ref, field in [
+                (-5.0, 0.2, 0.0, 0.0, "target_load_pct"), (120.0, 0.2, 0.0, 0.0, "target_load_pct"),
+                (math.nan, 0.2, 0.0, 0.0, "target_load_pct"), (75.0, 0.0, 0.0, 0.0, "duration_s"),
+                (75.0, -1.0, 0.0, 0.0, "duration_s"), (75.0, math.nan, 0.0, 0.0, "duration_s"),
+                (75.0, 0.2, -1.0, 0.0, "start_time_s"), (75.0, 0.2, math.nan, 0.0, "start_time_s"),
+                (75.0, 0.2, 0.0, -1.0, "reference_speed_rpm"), (75.0, 0.2, 0.0, math.nan, "reference_speed_rpm"),
+                (100.0, 0.2, 0.0, 300.0, "target_load_pct")]:  # beyond the brake at 300 rpm
             fut = client.send_goal_async(LoadRamp.Goal(target_load_pct=target, duration_s=duration,
-                                                       start_time_s=start))
+                                                       start_time_s=start, reference_speed_rpm=ref))
             rclpy.spin_until_future_complete(node, fut, timeout_sec=30)
             res_fut = fut.result().get_result_async()
             rclpy.spin_until_future_complete(node, res_fut, timeout_sec=30)
             res = res_fut.result().result
-            assert not res.success and field in res.message, (target, duration, start, res.message)
+            assert not res.success and field in res.message, (target, duration, start, ref, res.message)
         t_end = time.monotonic() + 2.0
         while time.monotonic() < t_end:
             rclpy.spin_once(node, timeout_sec=0.05)
