@@ -44,24 +44,30 @@ def read_records(path: Path, report: dict):
             report["error"] = f"{type(exc).__name__}: {exc}".strip()
 
 
+def _writer_metadata(records) -> tuple[dict, str]:
+    """(run metadata, ros_distro) from a bag's MCAP metadata records, for a BagWriter that rewrites it."""
+    run_metadata: dict = {}
+    ros_distro = fmt.ROS_DISTRO
+    for record in records:
+        if record.name == RUN_METADATA_NAME:
+            run_metadata = dict(record.metadata)
+        elif record.name == fmt.ROSBAG2_METADATA_NAME:
+            info = yaml.safe_load(record.metadata.get("serialized_metadata", "")) or {}
+            ros_distro = info.get("ros_distro", ros_distro)
+    return run_metadata, ros_distro
+
+
 def _salvage(src: Path, dst: Path, bag_dir: Path, report: dict) -> None:
     """Copy the readable part of ``src`` into ``dst`` as a complete, indexed file, in file order.
 
     Fills ``report``: complete, error (see ``read_records``), compression (of the chunks read), skipped."""
     records = read_records(src, report)
-    run_metadata: dict = {}
-    ros_distro = fmt.ROS_DISTRO
     head = []  # metadata records written before any topic, which go to the new writer's constructor
     for record, comp in records:
         head.append((record, comp))
-        if isinstance(record, Metadata):
-            if record.name == RUN_METADATA_NAME:
-                run_metadata = dict(record.metadata)
-            elif record.name == fmt.ROSBAG2_METADATA_NAME:
-                info = yaml.safe_load(record.metadata.get("serialized_metadata", "")) or {}
-                ros_distro = info.get("ros_distro", ros_distro)
-        elif not isinstance(record, Header):
+        if not isinstance(record, (Metadata, Header)):
             break
+    run_metadata, ros_distro = _writer_metadata(r for r, _ in head if isinstance(r, Metadata))
     report["compression"] = next((c for _, c in head if c), None)
     writer = BagWriter(bag_dir, run_metadata=run_metadata, flush_period_s=None, ros_distro=ros_distro,
                        canonical=False, mcap_path=dst, write_metadata_yaml=False)
@@ -109,14 +115,7 @@ def _write_canonical(src: Path, dst: Path, bag_dir: Path, chunk_size: int, compr
     with open(src, "rb") as f:
         reader = make_reader(f, validate_crcs=True)
         summary = reader.get_summary()
-        run_metadata: dict = {}
-        ros_distro = fmt.ROS_DISTRO
-        for record in reader.iter_metadata():
-            if record.name == RUN_METADATA_NAME:
-                run_metadata = dict(record.metadata)
-            elif record.name == fmt.ROSBAG2_METADATA_NAME:
-                info = yaml.safe_load(record.metadata.get("serialized_metadata", "")) or {}
-                ros_distro = info.get("ros_distro", ros_distro)
+        run_metadata, ros_distro = _writer_metadata(reader.iter_metadata())
         if compression is None:
             compression = next((ci.compression for ci in summary.chunk_indexes), "")
         writer = BagWriter(bag_dir, run_metadata=run_metadata, chunk_size=chunk_size,

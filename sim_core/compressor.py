@@ -17,8 +17,8 @@ import numpy as np
 from numba import njit
 
 from .config import CONFIG_DIR
+from .units import RPM_PER_RAD_S
 
-RPM_PER_RAD_S = 30.0 / math.pi
 MAP_COLUMNS = ("speed_rpm", "mass_flow_kg_s", "pressure_ratio", "efficiency")
 
 

@@ -13,8 +13,7 @@ import math
 import numpy as np
 
 from .records import N_CYLINDERS
-
-RPM_PER_RAD_S = 30.0 / math.pi
+from .units import RPM_PER_RAD_S
 
 
 def summarize_cycle(blocks, start_time_s: float, swept_volume_m3: float, full_load_fraction=None) -> dict:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-RPM_PER_RAD_S = 30.0 / np.pi
+from .units import RPM_PER_RAD_S
 
 
 @dataclass(frozen=True)

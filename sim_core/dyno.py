@@ -8,9 +8,9 @@ import numpy as np
 from numba import njit
 
 from .records import BlockWindow, ShaftOutput
+from .units import RPM_PER_RAD_S
 
 DEG = math.pi / 180.0
-RPM_PER_RAD_S = 30.0 / math.pi
 
 
 @dataclass(frozen=True)
@@ -199,6 +199,12 @@ class Dyno:
     def load_fraction(self, k_l: float, speed_rad_s: float) -> float:
         """Fraction of full-load torque that k_L absorbs at this speed."""
         return k_l * speed_rad_s ** 2 / self.full_load_torque(speed_rad_s)
+
+    def load_pct(self, k_l: np.ndarray, speed_rad_s: np.ndarray) -> np.ndarray:
+        """``load_fraction`` of each sample, in % (per degree of a ShaftOutput: its k_L and speed)."""
+        w = np.asarray(speed_rad_s, dtype=np.float64)
+        return 100.0 * (np.asarray(k_l, dtype=np.float64) * w ** 2
+                        / np.interp(w * RPM_PER_RAD_S, self._fl_n, self._fl_t))
 
     def lever_for_load(self, load_fraction: float, speed_rad_s: float) -> float:
         return self.lever_for_load_coefficient(self.load_coefficient_for_load(load_fraction, speed_rad_s))

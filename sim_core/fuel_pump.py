@@ -8,8 +8,7 @@ import numpy as np
 
 from .governor import Governor, GovernorParams
 from .records import FIRING_ORDER, BlockWindow, InjectionCommand, PumpOutput, ShaftOutput, cylinder_offset_deg
-
-RPM_PER_RAD_S = 30.0 / math.pi
+from .units import RPM_PER_RAD_S
 
 
 @dataclass(frozen=True)

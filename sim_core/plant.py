@@ -38,8 +38,8 @@ from . import schedule
 from .cycle_summary import summarize_cycle
 from .records import (N_CYLINDERS, AirPathOutput, BlockWindow, CylinderOutput, PumpOutput,
                       ShaftOutput)
+from .units import RPM_PER_RAD_S
 
-RPM_PER_RAD_S = 30.0 / math.pi
 DEG = math.pi / 180.0
 
 CYCLE_FIELDS = (

@@ -14,8 +14,8 @@ from .manifold import apply_flows, manifold_state
 from .records import N_SPECIES, AirPathOutput, BlockWindow, ShaftOutput
 from .thermo import mix_cp, mix_h, mix_r, mix_u, temperature_from_h
 from .turbine import TurbineParams, isentropic_drop, nozzle_flow, turbine_efficiency
+from .units import RPM_PER_RAD_S
 
-RPM_PER_RAD_S = 30.0 / math.pi
 DEG = math.pi / 180.0
 # Dry air by mass, argon lumped into N2 (O2 23.14 %): the species set has no Ar.
 AIR_Y = np.array([0.2314, 0.7686, 0.0, 0.0])

@@ -17,8 +17,6 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import numpy as np
-
 from bench_msgs.action import LoadRamp
 from bench_msgs.msg import BenchStatus, BrakeState, CylinderState, ShaftState
 from bench_msgs.srv import Hold, Stop
@@ -30,13 +28,13 @@ from ros_pkgs import convert, topics
 from ros_pkgs.cdr_codec import RecordCodec
 from ros_pkgs.nodes.physics_node import PhysicsNode
 from sim_core import schedule
-from sim_core.scenarios import RampCommand
 from sim_core.records import CylinderOutput, ShaftOutput
+from sim_core.scenarios import RampCommand
+from sim_core.units import RPM_PER_RAD_S
 
 TORQUE_FIELDS = ("gas_torque_nm", "inertia_torque_nm", "friction_torque_nm")
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-RPM_PER_RAD_S = 30.0 / math.pi
 MAX_LOAD_PCT = 110.0
 
 
@@ -93,8 +91,7 @@ class DynoNode(PhysicsNode):
 
     # ---- messages -----------------------------------------------------------------------------------
     def _msgs(self, shaft, block_index: int, start_time_s: float) -> dict:
-        load_pct = np.array([100.0 * self.dyno.load_fraction(k, w)
-                             for k, w in zip(shaft.load_coefficient_nm_s2, shaft.speed_rad_s)])
+        load_pct = self.dyno.load_pct(shaft.load_coefficient_nm_s2, shaft.speed_rad_s)
         s_raw, b_raw = self.codec.encode(shaft, self.header(block_index, start_time_s), load_pct=load_pct)
         msgs = {topics.SHAFT: s_raw, topics.BRAKE: b_raw}
         t_end = float(shaft.time_s[-1])

@@ -7,7 +7,6 @@ import time
 
 import pytest
 import rclpy
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 import recorder_process as rp
@@ -15,15 +14,6 @@ from bag_samples import messages, write_bag
 from ros_pkgs import msg_defs
 
 pytestmark = pytest.mark.ros
-
-
-@pytest.fixture
-def node():
-    rclpy.init()
-    n = Node("player_test_subscriber")
-    yield n
-    n.destroy_node()
-    rclpy.shutdown()
 
 
 def _spin_until(node, predicate, timeout_s):

@@ -3,9 +3,7 @@ bag holds exactly the bytes that crossed DDS, with the publishers' QoS and type 
 import signal
 
 import pytest
-import rclpy
 import yaml
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 import recorder_process as rp
@@ -14,15 +12,6 @@ from ros_pkgs import msg_defs
 from ros_pkgs.bag_reader import BagReader
 
 pytestmark = pytest.mark.ros
-
-
-@pytest.fixture
-def node():
-    rclpy.init()
-    n = Node("recorder_test_publisher")
-    yield n
-    n.destroy_node()
-    rclpy.shutdown()
 
 
 def test_recorded_bytes_equal_the_published_ones(node, tmp_path):

@@ -96,6 +96,9 @@ def test_load_percent_conversion():
         lever = d.lever_for_load(load, rpm * RPM)
         assert d.load_coefficient(lever) == pytest.approx(kl, rel=1e-12)
     assert d.full_load_torque(1500 * RPM) == pytest.approx(236e3 / (1500 * RPM), rel=1e-4)
+    # the per-degree form (what the dyno node publishes) is the scalar one, sample by sample
+    k, w = np.linspace(0.0, 0.12, 7), np.linspace(900.0, 1600.0, 7) * RPM
+    assert d.load_pct(k, w).tolist() == [100.0 * d.load_fraction(a, b) for a, b in zip(k, w)]
 
 
 def test_input_validation_names_the_field():
