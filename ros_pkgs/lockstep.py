@@ -86,6 +86,9 @@ class LockstepNode(Node):
         self.started = False
         self.finished = False
         self.error: LockstepError | None = None
+        # set by spin_until_done: once this process is told to stop (Ctrl-C reaches every node at once), a
+        # partner that stops first is the same stop, not a fault
+        self.stop_requested = lambda: False
         self._last_progress = time.monotonic()
         self._created = time.monotonic()
         self._status_sub = None
@@ -187,7 +190,7 @@ class LockstepNode(Node):
                 self.finished_at = time.monotonic()
 
     def _check_health(self) -> None:
-        if self.error is not None or self.finished:
+        if self.error is not None or self.finished or self.stop_requested():
             return
         now = time.monotonic()
         self._try_advance()  # use what has arrived before judging who is missing
@@ -237,6 +240,7 @@ def spin_until_done(node: LockstepNode, executor=None, extra_nodes=(), stop=lamb
     """Spin ``node`` (and ``extra_nodes``) until it finishes its blocks or ``stop()`` says so (a signal);
     raise its LockstepError if it fails."""
     executor = executor or make_executor()
+    node.stop_requested = stop
     executor.add_node(node)
     for other in extra_nodes:
         executor.add_node(other)

@@ -33,6 +33,7 @@ def main(argv: list[str] | None = None) -> int:
         node = node_class(kind)(cli_args=ros_args)
         if kind != "dyno":
             node.follow_bench_status(topics.STATUS, BenchStatus, LATCHED)
+        node.stop_requested = lambda: bool(stop)
         nodes.append(node)
     executor = make_executor()
     for node in nodes:

@@ -41,3 +41,28 @@ def test_kill_of_a_partner_stops_the_other_with_an_error_naming_it():
     assert a.returncode == 3
     assert "pong" in out_a and ("lost its publisher" in out_a or "timeout" in out_a), out_a
     assert elapsed < 5.0, f"took {elapsed:.1f} s to notice"
+
+
+def test_a_partner_that_stops_after_our_own_stop_request_is_not_a_fault():
+    """Ctrl-C reaches every node of the graph at once; a node whose partner exits first must stop cleanly
+    (exit 130), not report the partner as lost (exit 3). The same silence without a stop request is a fault."""
+    import rclpy
+
+    sys.path.insert(0, str(HERE))
+    from toy_lockstep import ToyNode
+
+    rclpy.init()
+    try:
+        for stop_requested, fault in ((True, False), (False, True)):
+            node = ToyNode("ping", 10)
+            node.started = True
+            inp = node._inputs["/toy/pong"]
+            inp.publisher_seen, inp.publisher_names = True, "pong"   # seen once, now gone
+            node.stop_requested = lambda: stop_requested
+            node._check_health()
+            assert (node.error is not None) == fault, node.error
+            if fault:
+                assert "lost its publisher (pong)" in str(node.error)
+            node.destroy_node()
+    finally:
+        rclpy.shutdown()
