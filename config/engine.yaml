@@ -21,16 +21,16 @@ engine:                       # sim_core.geometry.EngineGeometry
 fuel_pump:                    # sim_core.fuel_pump.FuelPumpParams  (delivery-map model, MODEL.md 5)
   static_timing_deg: 154.0    # paper: static injection timing 154 degCA = 26 deg bTDC (port closure)
   # MODEL.md 5: rated fuel ~205 mg/cycle/cyl at the full-load stop. Calibrated (plant integration, full load
-  # at 1500 rpm) to Table 1's 236 kW: 201 mg gives 238.9 kW once the prechamber heat transfer was fitted to
-  # the nominal point (heat_transfer.a_pre below); 205 mg would give 244 kW
-  rated_delivery_kg: 2.01e-4
+  # at 1500 rpm) to Table 1's 236 kW: 196.2 mg gives 236.3 kW with the combustion and heat-transfer constants
+  # below (fitted at the nominal point); 201 mg would give 242.7 kW
+  rated_delivery_kg: 1.962e-4
   rated_speed_rpm: 1500.0     # Table 1
   zero_delivery_rack_mm: 2.0  # assumed: effective stroke that only compresses the line (no needle lift)
   # delivery factor 1 + a1 d + a2 d^2, d = N/1500 - 1. Calibrated (plant integration, full plant at the
-  # full-load stop): 0.972 at 1250 rpm -> Table 1's 1520 N m (1508 with the turbine below), and 0.889 at
-  # 1000 rpm -> the dyno's assumed 1400 N m (Table 1's maximum torque is at 1250 rpm)
-  speed_coeff_1: 0.006
-  speed_coeff_2: -0.983
+  # full-load stop): 0.988 at 1250 rpm -> Table 1's 1520 N m (model 1517.8), and 0.906 at 1000 rpm -> the
+  # dyno's assumed 1400 N m (model 1396.6; Table 1's maximum torque is at 1250 rpm)
+  speed_coeff_1: -0.138
+  speed_coeff_2: -1.26
   pipe_length_m: 0.6          # assumed: typical in-line pump high-pressure pipe
   fuel_sound_speed_m_s: 1400.0   # diesel fuel at line pressure (literature 1300-1450 m/s)
   line_volume_m3: 2.5e-6      # assumed: 2 mm bore x 0.6 m pipe (1.9 cm3) + valve holder and nozzle
@@ -85,38 +85,38 @@ throat:                       # sim_core.flow.ThroatParams  (holes: engine.throa
   discharge_coefficient: 0.8  # assumed (MODEL.md 3)
 
 combustion:                   # sim_core.combustion.CombustionParams  (paper Eqs. 1-3)
-  # Calibrated together with heat_transfer (cylinder_standalone, fixed manifolds) to the nominal point
-  # 1180 rpm / 75 % load (intake 1.45 bar 320 K, exhaust 1.35 bar 750 K, 153.75 mg at phi 158.3 for
-  # 20.2 deg, dp 7.1 MPa): net indicated efficiency 43.8 % of LHV, wall heat 22 % of the fuel energy,
-  # 10/50/90 % burned at 164/188/207 deg (ignition ~6 deg after needle opening, complete well before 80 deg
-  # aTDC), prechamber burning first (these figures with the earlier heat_transfer a_main 0.28, a_pre 0.34);
-  # checked at rated (1500 rpm, 205 mg: imep 13.2 bar, bmep ~11.4 bar;
-  # with the whole plant the full-load curve then meets Table 1, tests/sim_core/test_scenarios.py).
+  # Calibrated with heat_transfer and the full plant to the paper's nominal point (1180 rpm, 75 % load,
+  # `bench run config/scenarios/steady.yaml --analyse`): main-chamber share of the irreversibilities 94 %,
+  # prechamber share of the heat-loss term 8 %, work 42.24 %, heat loss 17.9 % of the fuel availability
+  # (model: 92.9 / 7.1 / 40.9 / 16.8), and the main-chamber pmax of Fig. 3 (axis 40-80 bar; model 64 bar after
+  # the 10 -> 75 % ramp). A prechamber that ignites (pre_k2 >= 1.5e4) burns the O2 it holds and draws in,
+  # 18-25 % of the fuel: main share 76-81 %, prechamber heat share 14-25 %, pmax 104-131 bar. pre_k2 = 8e3
+  # keeps the prechamber reaction slow: it burns 5 % of the fuel and expels the rest, prepared, into the main
+  # chamber, where it burns just after TDC (10/50/90 % at 188/197/204 deg). Sweep: scripts/sweep_nominal.py,
+  # docs/validation.md; the throat-flow figure (26 %) is missed at every value (at most 15 %).
   pre_k1_ref: 0.2             # calibrated, 1/(degCA bar^m)
-  pre_k2: 2.0e+7              # calibrated, rpm K^0.5/(bar degCA)
+  pre_k2: 8.0e+3              # calibrated (see above), rpm K^0.5/(bar degCA)
   pre_activation_t_k: 8000.0  # literature range 7000-12000 K (MODEL.md 3)
-  main_k1_ref: 0.1            # calibrated
-  main_k2: 2.0e+7             # calibrated
+  main_k1_ref: 0.1            # calibrated (first cylinder calibration; the main burn is now paced by the
+  main_k2: 2.0e+7             # calibrated  fuel arriving through the throat, and barely depends on these)
   main_activation_t_k: 8000.0 # literature range
   exponent_x: 0.5             # literature (Whitehouse & Way)
   exponent_m: 0.4             # literature (Whitehouse & Way)
   smd_ref_um: 50.7            # Hiroyasu SMD at the nominal point (rho_pre 10.7 kg/m3 at SOI): K1 = K1_ref there
   fuel_density_kg_m3: 830.0   # for V_tot in Eq. 3, the same liquid density as the fuel_pump model
-  # calibrated [A]: the unburned fuel leaves the prechamber at 5x its share of the outflowing gas (fuel-rich
-  # jet core); with plain proportionality (1.0) the fuel is held in the O2-starved prechamber until late in
-  # the expansion and the nominal indicated efficiency cannot exceed ~31 % whatever K1, K2
-  throat_fuel_carry_factor: 5.0
+  # calibrated [A]: the unburned fuel leaves the prechamber at 50x its share of the outflowing gas (the
+  # fuel-rich jet: the prepared fuel goes out with the first few % of the gas); with plain proportionality
+  # (1.0) it is held in the prechamber until late in the expansion. Fitted to the nominal work (20 -> 50:
+  # +0.2 % of the fuel availability; the effect saturates, 100 gives +0.15 more)
+  throat_fuel_carry_factor: 50.0
 
 heat_transfer:                # sim_core.heat_transfer.HeatTransferParams  (paper Eq. 4)
-  # Calibrated to the paper's nominal-point second-law figures (1180 rpm, 75 % load, `bench run
-  # config/scenarios/steady.yaml --analyse`): heat-loss availability 17.9 % of the fuel availability and the
-  # prechamber's share of it, 8 %. a_pre = 0.34 (above a_main, as the literature has it) gave a prechamber
-  # share of 25.8 %; the single-zone prechamber burns at ~2850 K and radiation alone keeps the share above
-  # ~10 % even as a_pre -> 0. a_pre = 0.10 (share 15.9 %) is a compromise that keeps the convective constant
-  # within a factor ~3 of the main chamber's; a_main then restores the heat-loss term (16.6 %) and gives
-  # work 40.9 % (paper 42.24 +- 1.5).
-  a_main: 0.29                # calibrated (see above); Re and lambda/D with the bore
-  a_pre: 0.10                 # calibrated (see above); Re and lambda/D with D_p
+  # Calibrated with the combustion constants above to the nominal point's heat-loss term (17.9 % of the fuel
+  # availability; model 16.8 %) and the prechamber's 8 % share of it (model 7.1 %). The prechamber constant is
+  # above the main chamber's, as the literature and the paper ("greater values of the Annand constants" in the
+  # turbulent prechamber) have it.
+  a_main: 0.33                # calibrated (see above); Re and lambda/D with the bore
+  a_pre: 0.40                 # calibrated (see above); Re and lambda/D with D_p
   b: 0.7                      # paper / Annand
   c_radiation: 3.3e-8         # Annand, W/(m2 K4), combustion and expansion only
   liner_t_k: 420.0            # assumed (MODEL.md 3: 400-450 K)
@@ -147,7 +147,10 @@ cylinder:                     # sim_core.cylinder.CylinderSettings
   initial_p_pa: 1.4e+5         # initial gas state in both chambers (air), before the first block
   initial_t_k: 330.0
   min_substeps_per_deg: 1     # sub-steps adapt to the flow stiffness between these bounds
-  min_substeps_combustion: 2  # while injecting or burning (ignition is stiff in T); 2 keeps work within ~0.5 % of a 8x finer solution
+  min_substeps_combustion: 16 # while injecting or burning: the fuel carried through the throat burns as it
+                              # arrives, and the burst-pressure-flow loop is stiff. 16 keeps work within 0.1 %
+                              # and the throat flow within 3 % of a 4x finer solution; 2-8 burned the fuel in
+                              # bursts that reversed the throat every other degree (test_cylinder.py)
   max_substeps_per_deg: 64
   stability_factor: 1.0       # max (dt x largest linearised flow eigenvalue), RK2 stable below 2
   flow_linear_fraction: 0.01  # restriction flow linear in dp below 1 % of the upstream pressure

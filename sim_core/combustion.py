@@ -49,7 +49,7 @@ class CombustionParams:
     exponent_m: float = field(default=0.4, metadata={"min": 0.0, "max": 2.0})
     smd_ref_um: float = field(default=40.0, metadata=POS)
     fuel_density_kg_m3: float = field(default=830.0, metadata=POS)  # for V_tot (same as the pump model)
-    throat_fuel_carry_factor: float = field(default=1.0, metadata={"min": 1.0, "max": 20.0})
+    throat_fuel_carry_factor: float = field(default=1.0, metadata={"min": 1.0, "max": 100.0})
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})

@@ -1,4 +1,5 @@
 """sim_core.cylinder: motored and fired cycles, exact closure from the record, contract, determinism."""
+import dataclasses
 import math
 
 import numpy as np
@@ -164,3 +165,25 @@ def test_recovers_from_a_rich_start(params):
         burned = rec.main_fuel_burned_kg[m].sum() + rec.pre_fuel_burned_kg[m].sum()
         assert burned == pytest.approx(205e-6, rel=0.02)
         assert rec.main_p_pa[m].max() > 100e5
+
+
+def test_combustion_substeps_are_converged(fired, params):
+    """The configured sub-steps while burning (``cylinder.min_substeps_combustion``) resolve the combustion:
+    a 4x finer integration changes the cycle's work, peak pressure and prechamber burn share by little.
+    With 2 sub-steps the fuel carried through the throat burned in bursts that reversed the throat flow every
+    other degree (work +0.9 % of the fuel availability, a saw-tooth pressure trace)."""
+    st = params.settings
+    fine = dataclasses.replace(params, settings=dataclasses.replace(
+        st, min_substeps_combustion=4 * st.min_substeps_combustion))
+    ref = run_fixed(fine, n_cycles=3, **NOMINAL, block_deg=90)[0]
+    v = params.geometry.swept_volume_m3
+    a, b = cycle_summary(fired, *LAST, v), cycle_summary(ref, *LAST, v)
+    assert a["work_j"] == pytest.approx(b["work_j"], rel=5e-3)
+    assert a["pmax_main_bar"] == pytest.approx(b["pmax_main_bar"], rel=1e-2)
+    assert a["pre_burn_share"] == pytest.approx(b["pre_burn_share"], abs=5e-3)
+    # and the throat flow while the main chamber burns follows the fine solution degree by degree
+    sl = slice(LAST[0] + 1, LAST[1] + 1)
+    burning = ref.main_fuel_burned_kg[sl] > 0.01 * ref.main_fuel_burned_kg[sl].max()
+    thr_a = fired.throat_mass_kg[sl].sum(axis=1)[burning]
+    thr_b = ref.throat_mass_kg[sl].sum(axis=1)[burning]
+    assert np.abs(thr_a - thr_b).max() < 0.1 * np.abs(thr_b).max()
