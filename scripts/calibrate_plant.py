@@ -58,7 +58,8 @@ def diagnose(rpm: float, load: float, sets: list[str], with_availability: bool =
         eng = analyse_run(recs).summary()["engine"]
         out["availability"] = {k: eng.get(k) for k in (
             "work_pct", "heat_loss_pct", "irreversibility_pct", "main_irreversibility_share_pct",
-            "prechamber_heat_loss_share_pct", "throat_flow_availability_pct", "cycle_closure_pct")}
+            "prechamber_heat_loss_share_pct", "throat_flow_availability_pct", "pre_fuel_availability_pct",
+            "cycle_closure_pct")}
     return out
 
 
