@@ -21,14 +21,14 @@ engine:                       # sim_core.geometry.EngineGeometry
 fuel_pump:                    # sim_core.fuel_pump.FuelPumpParams  (delivery-map model, MODEL.md 5)
   static_timing_deg: 154.0    # paper: static injection timing 154 degCA = 26 deg bTDC (port closure)
   # MODEL.md 5: rated fuel ~205 mg/cycle/cyl at the full-load stop. Calibrated (plant integration, full load
-  # at 1500 rpm) to Table 1's 236 kW: 196.2 mg gives 236.3 kW with the combustion and heat-transfer constants
+  # at 1500 rpm) to Table 1's 236 kW: 196.2 mg gives 236.4 kW with the combustion and heat-transfer constants
   # below (fitted at the nominal point); 201 mg would give 242.7 kW
   rated_delivery_kg: 1.962e-4
   rated_speed_rpm: 1500.0     # Table 1
   zero_delivery_rack_mm: 2.0  # assumed: effective stroke that only compresses the line (no needle lift)
   # delivery factor 1 + a1 d + a2 d^2, d = N/1500 - 1. Calibrated (plant integration, full plant at the
-  # full-load stop): 0.988 at 1250 rpm -> Table 1's 1520 N m (model 1517.8), and 0.906 at 1000 rpm -> the
-  # dyno's assumed 1400 N m (model 1396.6; Table 1's maximum torque is at 1250 rpm)
+  # full-load stop): 0.988 at 1250 rpm -> Table 1's 1520 N m (model 1515.6), and 0.906 at 1000 rpm -> the
+  # dyno's assumed 1400 N m (model 1393.6; Table 1's maximum torque is at 1250 rpm)
   speed_coeff_1: -0.138
   speed_coeff_2: -1.26
   pipe_length_m: 0.6          # assumed: typical in-line pump high-pressure pipe
@@ -88,17 +88,22 @@ combustion:                   # sim_core.combustion.CombustionParams  (paper Eqs
   # Calibrated with heat_transfer and the full plant to the paper's nominal point (1180 rpm, 75 % load,
   # `bench run config/scenarios/steady.yaml --analyse`): main-chamber share of the irreversibilities 94 %,
   # prechamber share of the heat-loss term 8 %, work 42.24 %, heat loss 17.9 % of the fuel availability
-  # (model: 92.9 / 7.1 / 40.9 / 16.8), and the main-chamber pmax of Fig. 3 (axis 40-80 bar; model 64 bar after
+  # (model: 93.2 / 7.0 / 40.9 / 16.5), and the main-chamber pmax of Fig. 3 (axis 40-80 bar; model 63 bar after
   # the 10 -> 75 % ramp). A prechamber that ignites (pre_k2 >= 1.5e4) burns the O2 it holds and draws in,
-  # 18-25 % of the fuel: main share 76-81 %, prechamber heat share 14-25 %, pmax 104-131 bar. pre_k2 = 8e3
+  # 17-26 % of the fuel: main share 76-82 %, prechamber heat share 14-25 %, pmax 104-138 bar. pre_k2 = 8e3
   # keeps the prechamber reaction slow: it burns 5 % of the fuel and expels the rest, prepared, into the main
-  # chamber, where it burns just after TDC (10/50/90 % at 188/197/204 deg). Sweep: scripts/sweep_nominal.py,
+  # chamber, where it burns just after TDC (10/50/90 % at 188/198/204 deg). Sweep: scripts/sweep_nominal.py,
   # docs/validation.md; the throat-flow figure (26 %) is missed at every value (at most 15 %).
   pre_k1_ref: 0.2             # calibrated, 1/(degCA bar^m)
   pre_k2: 8.0e+3              # calibrated (see above), rpm K^0.5/(bar degCA)
   pre_activation_t_k: 8000.0  # literature range 7000-12000 K (MODEL.md 3)
-  main_k1_ref: 0.1            # calibrated (first cylinder calibration; the main burn is now paced by the
-  main_k2: 2.0e+7             # calibrated  fuel arriving through the throat, and barely depends on these)
+  main_k1_ref: 0.1            # calibrated (first cylinder calibration; the prepared fuel reaches the main
+                              # chamber through the throat, so this barely matters now)
+  # calibrated: 2e7 burned what arrived through the throat at once; at low load and high speed (1500 rpm,
+  # 25 %) that came in bursts of ~20 mg in one degree (pmax 70 bar, above the 60 bar at 75 % load). 2e6 burns
+  # it over a few degrees (1500 rpm, 25 %: peak 200 J/deg of fuel availability, pmax 56 bar) and costs the
+  # nominal work 0.1 point
+  main_k2: 2.0e+6
   main_activation_t_k: 8000.0 # literature range
   exponent_x: 0.5             # literature (Whitehouse & Way)
   exponent_m: 0.4             # literature (Whitehouse & Way)
@@ -112,10 +117,10 @@ combustion:                   # sim_core.combustion.CombustionParams  (paper Eqs
 
 heat_transfer:                # sim_core.heat_transfer.HeatTransferParams  (paper Eq. 4)
   # Calibrated with the combustion constants above to the nominal point's heat-loss term (17.9 % of the fuel
-  # availability; model 16.8 %) and the prechamber's 8 % share of it (model 7.1 %). The prechamber constant is
+  # availability; model 16.5 %) and the prechamber's 8 % share of it (model 7.0 %). The prechamber constant is
   # above the main chamber's, as the literature and the paper ("greater values of the Annand constants" in the
   # turbulent prechamber) have it.
-  a_main: 0.33                # calibrated (see above); Re and lambda/D with the bore
+  a_main: 0.325               # calibrated (see above); Re and lambda/D with the bore
   a_pre: 0.40                 # calibrated (see above); Re and lambda/D with D_p
   b: 0.7                      # paper / Annand
   c_radiation: 3.3e-8         # Annand, W/(m2 K4), combustion and expansion only
@@ -148,8 +153,8 @@ cylinder:                     # sim_core.cylinder.CylinderSettings
   initial_t_k: 330.0
   min_substeps_per_deg: 1     # sub-steps adapt to the flow stiffness between these bounds
   min_substeps_combustion: 16 # while injecting or burning: the fuel carried through the throat burns as it
-                              # arrives, and the burst-pressure-flow loop is stiff. 16 keeps work within 0.1 %
-                              # and the throat flow within 3 % of a 4x finer solution; 2-8 burned the fuel in
+                              # arrives, and the burst-pressure-flow loop is stiff. 16 keeps work within 0.01 %
+                              # and the throat flow within 3 % of a 4x finer solution; 2 burned the fuel in
                               # bursts that reversed the throat every other degree (test_cylinder.py)
   max_substeps_per_deg: 64
   stability_factor: 1.0       # max (dt x largest linearised flow eigenvalue), RK2 stable below 2

@@ -171,7 +171,7 @@ def test_combustion_substeps_are_converged(fired, params):
     """The configured sub-steps while burning (``cylinder.min_substeps_combustion``) resolve the combustion:
     a 4x finer integration changes the cycle's work, peak pressure and prechamber burn share by little.
     With 2 sub-steps the fuel carried through the throat burned in bursts that reversed the throat flow every
-    other degree (work +0.9 % of the fuel availability, a saw-tooth pressure trace)."""
+    other degree (here: work +1.2 %, pmax 107 instead of 93 bar, a saw-tooth pressure trace)."""
     st = params.settings
     fine = dataclasses.replace(params, settings=dataclasses.replace(
         st, min_substeps_combustion=4 * st.min_substeps_combustion))
