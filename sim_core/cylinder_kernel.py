@@ -510,3 +510,13 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
         st[S_BURNLAST] = out[O_FBM, d] + out[O_FBP, d]
         if phi_b >= 720.0:
             st[S_BURNC] = 0.0
+
+
+from . import combustion as _combustion_mod  # noqa: E402
+from . import flow as _flow, friction as _friction, fuel_pump_shape as _fps  # noqa: E402
+from . import geometry as _geometry, heat_transfer as _heat_transfer, thermo as _thermo  # noqa: E402
+from .numba_cache import guard as _guard  # noqa: E402
+
+# the kernels inline the jitted callees of these modules: a change there must recompile them
+_guard("cylinder_kernel", [_temperature, _limit, _rates, _substeps, _combustion, run_block],
+       [_combustion_mod, _flow, _friction, _fps, _geometry, _heat_transfer, _thermo])
