@@ -61,7 +61,9 @@ class DynoNode(PhysicsNode):
         self.cyl = RecordCodec(CylinderOutput, CylinderState)
         self.add_output(topics.SHAFT, ShaftState)
         self.add_output(topics.BRAKE, BrakeState)
-        self.clock_pub = self.add_output(topics.CLOCK, Clock, QoSProfile(depth=10))
+        # keep-all like the block topics: with a history of 10, a recorder lagging more than 10 /clock messages
+        # behind lost one, and two runs of the same config gave different bags (test_bag_determinism)
+        self.clock_pub = self.add_output(topics.CLOCK, Clock)
         self.status_pub = self.add_output(topics.STATUS, BenchStatus, LATCHED)
         for topic in topics.CYLINDERS:
             self.add_input(topic, CylinderState)
