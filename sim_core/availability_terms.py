@@ -326,7 +326,7 @@ def combustion_irreversibility_estimate(fuel_kg, t_k, dead: DeadState, a_fch: fl
     """Irreversibility of burning ``fuel_kg`` at gas temperature ``t_k`` if the release were heat LHV added
     at T: dm_fb [a_fch - LHV (1 - T0/T)] [J].  Not part of the balance: a yardstick for how much of I is
     combustion (the paper: non-combustion irreversibilities ~3 % of the total), and the floor that the burn
-    temperatures impose on it (docs/second_law.md, section 7)."""
+    temperatures impose on it (docs/second_law.md, section 8)."""
     fuel_kg = np.asarray(fuel_kg, dtype=np.float64)
     return fuel_kg * (a_fch - thermo.LHV_J_PER_KG * (1.0 - dead.t0_k / np.asarray(t_k, dtype=np.float64)))
 

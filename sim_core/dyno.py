@@ -186,7 +186,10 @@ class Dyno:
 
     def full_load_torque(self, speed_rad_s: float) -> float:
         """Full-load torque at this speed (table, linear; held constant outside the table)."""
-        return float(np.interp(speed_rad_s * RPM_PER_RAD_S, self._fl_n, self._fl_t))
+        return float(self._full_load_torque(speed_rad_s))
+
+    def _full_load_torque(self, speed_rad_s):
+        return np.interp(speed_rad_s * RPM_PER_RAD_S, self._fl_n, self._fl_t)   # scalar or per sample
 
     def load_coefficient_for_load(self, load_fraction: float, speed_rad_s: float) -> float:
         """k_L that absorbs ``load_fraction`` (0-1, not %) of the full-load torque at this speed."""
@@ -197,14 +200,13 @@ class Dyno:
         return load_fraction * self.full_load_torque(speed_rad_s) / speed_rad_s ** 2
 
     def load_fraction(self, k_l: float, speed_rad_s: float) -> float:
-        """Fraction of full-load torque that k_L absorbs at this speed."""
-        return k_l * speed_rad_s ** 2 / self.full_load_torque(speed_rad_s)
+        """Fraction of full-load torque that k_L absorbs at this speed (scalars, or arrays of samples)."""
+        return k_l * speed_rad_s ** 2 / self._full_load_torque(speed_rad_s)
 
     def load_pct(self, k_l: np.ndarray, speed_rad_s: np.ndarray) -> np.ndarray:
         """``load_fraction`` of each sample, in % (per degree of a ShaftOutput: its k_L and speed)."""
-        w = np.asarray(speed_rad_s, dtype=np.float64)
-        return 100.0 * (np.asarray(k_l, dtype=np.float64) * w ** 2
-                        / np.interp(w * RPM_PER_RAD_S, self._fl_n, self._fl_t))
+        return 100.0 * self.load_fraction(np.asarray(k_l, dtype=np.float64),
+                                          np.asarray(speed_rad_s, dtype=np.float64))
 
     def lever_for_load(self, load_fraction: float, speed_rad_s: float) -> float:
         return self.lever_for_load_coefficient(self.load_coefficient_for_load(load_fraction, speed_rad_s))

@@ -116,7 +116,7 @@ class DynoNode(PhysicsNode):
         return BenchStatus(stamp=convert.time_msg(float(shaft.time_s[-1])), state=self.state,
                            scenario=str(self.get_parameter("scenario").value), block_index=block_index,
                            speed_rpm=w * RPM_PER_RAD_S,
-                           load_pct=100.0 * self.dyno.load_fraction(float(shaft.load_coefficient_nm_s2[-1]), w),
+                           load_pct=self._load_pct(shaft),
                            target_load_pct=self.target_load_pct, message="")
 
     def initial_msgs(self):
@@ -165,8 +165,7 @@ class DynoNode(PhysicsNode):
         t = float(self._last_shaft.time_s[-1])
         self.dyno.set_lever(self.dyno.lever_at(t))
         self.state = "HOLDING"
-        return 100.0 * self.dyno.load_fraction(float(self._last_shaft.load_coefficient_nm_s2[-1]),
-                                               float(self._last_shaft.speed_rad_s[-1]))
+        return self._load_pct(self._last_shaft)
 
     async def _execute_ramp(self, handle):
         goal = handle.request
@@ -198,8 +197,7 @@ class DynoNode(PhysicsNode):
                 result.success = False
                 result.message = ("stopped: the bench is stopping" if self.finished else
                                   self._ramp_errors.pop(id(handle), "interrupted by /dyno/hold"))
-                result.final_load_pct = 100.0 * self.dyno.load_fraction(
-                    float(self._last_shaft.load_coefficient_nm_s2[-1]), float(self._last_shaft.speed_rad_s[-1]))
+                result.final_load_pct = self._load_pct(self._last_shaft)
                 return result
             if handle.is_cancel_requested:
                 self._pending_ramp = None
@@ -212,7 +210,7 @@ class DynoNode(PhysicsNode):
             t = float(shaft.time_s[-1])
             w = float(shaft.speed_rad_s[-1])
             feedback.elapsed_s = 0.0 if self._active is None else max(0.0, t - self._active[1])
-            feedback.current_load_pct = 100.0 * self.dyno.load_fraction(float(shaft.load_coefficient_nm_s2[-1]), w)
+            feedback.current_load_pct = self._load_pct(shaft)
             feedback.speed_rpm = w * RPM_PER_RAD_S
             handle.publish_feedback(feedback)
             await self._sleep_a_block()
@@ -220,9 +218,14 @@ class DynoNode(PhysicsNode):
         w = float(shaft.speed_rad_s[-1])
         handle.succeed()
         result.success, result.message = True, "ramp complete"
-        result.final_load_pct = 100.0 * self.dyno.load_fraction(float(shaft.load_coefficient_nm_s2[-1]), w)
+        result.final_load_pct = self._load_pct(shaft)
         result.final_speed_rpm = w * RPM_PER_RAD_S
         return result
+
+    def _load_pct(self, shaft) -> float:
+        """Brake load at the end of block ``shaft``, % of the full-load torque at that speed."""
+        return 100.0 * float(self.dyno.load_fraction(float(shaft.load_coefficient_nm_s2[-1]),
+                                                     float(shaft.speed_rad_s[-1])))
 
     def _owns(self, handle) -> bool:
         """Whether goal ``handle`` is the ramp waiting for its block or the one running."""

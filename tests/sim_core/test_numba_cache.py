@@ -15,8 +15,7 @@ class _FakeCache:
 
 
 def _dispatcher(path):
-    d = types.SimpleNamespace(__name__="kernel", _cache=_FakeCache(path))
-    return d
+    return types.SimpleNamespace(__name__="kernel", _cache=_FakeCache(path))
 
 
 def test_flush_only_when_a_callee_module_changes(tmp_path):
