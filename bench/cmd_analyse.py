@@ -1,6 +1,6 @@
 """``bench analyse RUN_DIR``: second-law analysis of a run written by ``bench run``.
 
-Reads the per-degree cylinder records (results.npz), runs sim_core.availability on every cylinder, prints
+Reads the per-degree cylinder records (results.npz), runs sim_core.second_law.availability on every cylinder, prints
 the availability table per chamber and cylinder (last complete cycle of each cylinder, engine mean), and
 writes ``RUN_DIR/availability.json`` and the figures (like the paper's Figs. 4-7) to ``RUN_DIR/availability/``.
 """
@@ -31,9 +31,9 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from sim_core.availability import analyse_run
+    from sim_core.second_law.availability import analyse_run
     from sim_core.config import ConfigError
-    from sim_core.run_io import read_cylinder_records
+    from bench_reports.run_io import read_cylinder_records
 
     run_dir = Path(args.run_dir)
     if not (run_dir / "results.npz").exists():
@@ -53,7 +53,7 @@ def run(args) -> int:
         vals = [cyls[c].get(key, float("nan")) for c in cyls]
         print(f"{label:34s}" + "".join(f"{v:7.2f}" for v in vals) + f"{summary['engine'].get(key, float('nan')):8.2f}")
     if not args.no_figures:
-        from sim_core.availability_plots import plot_availability
+        from bench_reports.availability_plots import plot_availability
 
         paths = plot_availability(analysis, run_dir / "availability")
         print(f"figures: {len(paths)} PNG files in {run_dir / 'availability'}")

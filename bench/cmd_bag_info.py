@@ -29,9 +29,9 @@ def run(args) -> int:
     import yaml
 
     from sim_core.config import ConfigError
-    from ros_pkgs import bag_format as fmt
-    from ros_pkgs.bag_reader import BagReader
-    from ros_pkgs.bag_writer import RUN_METADATA_NAME
+    from bench_bag import format as fmt
+    from bench_bag.reader import BagReader
+    from bench_bag.writer import RUN_METADATA_NAME
 
     bag = Path(args.bag)
     if not bag.exists():

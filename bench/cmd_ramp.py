@@ -29,7 +29,7 @@ def run(args) -> int:
     from rclpy.action import ActionClient
     from rclpy.node import Node
 
-    from ros_pkgs import topics
+    from bench_wire import topics
 
     rclpy.init()
     node = Node("bench_ramp")

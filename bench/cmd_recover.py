@@ -17,7 +17,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from sim_core.config import ConfigError
-    from ros_pkgs.bag_recover import recover
+    from bench_bag.recover import recover
 
     if not Path(args.bag).is_dir():
         raise ConfigError(f"bag folder not found: {args.bag}")

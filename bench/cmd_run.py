@@ -1,9 +1,9 @@
 """``bench run SCENARIO.yaml [--set key=value ...] [--out DIR] [--analyse]``: run a scenario in-process.
 
-``--set`` names (see ``sim_core.scenario_config``): scenario keys bare (``speed_rpm=1250``, ``load_pct=100``,
+``--set`` names (see ``sim_core.run.scenario_config``): scenario keys bare (``speed_rpm=1250``, ``load_pct=100``,
 ``block_deg=1``, ``ramp_time_s=0.5``); engine parameters as ``<engine.yaml section>.<key>``
 (``engine.prechamber_diameter_m=0.045``, ``fuel_pump.static_timing_deg=150``).  Values are parsed as YAML.
-Progress (one line per engine cycle) goes to stderr; the run directory is described in ``sim_core.run_io``.
+Progress (one line per engine cycle) goes to stderr; the run directory is described in ``bench_reports.run_io``.
 """
 from __future__ import annotations
 
@@ -41,9 +41,9 @@ def _progress(quiet: bool):
 
 def run(args) -> int:
     from sim_core.config import ConfigError
-    from sim_core.run_io import write_run
-    from sim_core.scenario_config import load_scenario
-    from sim_core.scenarios import run_scenario
+    from bench_reports.run_io import write_run
+    from sim_core.run.scenario_config import load_scenario
+    from sim_core.run.scenarios import run_scenario
 
     path = Path(args.scenario)
     if not path.exists():
@@ -60,8 +60,8 @@ def run(args) -> int:
         print(f"bench run: the run failed: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
     write_run(out, result)
-    from sim_core.cycle_plots import plot_cycles
-    from sim_core.run_io import read_cycles
+    from bench_reports.cycle_plots import plot_cycles
+    from bench_reports.run_io import read_cycles
 
     figure = plot_cycles(read_cycles(out), out / "cycles.png", f"bench run {path.name} ({loaded.scenario.kind})")
     last = result.last

@@ -29,10 +29,10 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ros_pkgs.bench_up import bench_up
-    from ros_pkgs.bench_report import print_report
+    from bench_bringup.bench_up import bench_up
+    from bench_bringup.report import print_report
     from sim_core.config import ConfigError
-    from sim_core.scenario_config import load_scenario
+    from sim_core.run.scenario_config import load_scenario
 
     path = Path(args.scenario)
     if not path.exists():
@@ -53,7 +53,7 @@ def run(args) -> int:
     if not args.no_record:
         report = print_report(result.bag)
         if report["rows"]:
-            from sim_core.cycle_plots import plot_cycles
+            from bench_reports.cycle_plots import plot_cycles
 
             figure = plot_cycles(report["rows"], result.run_dir / "cycles.png",
                                  f"bench up {path.name}: {result.bag.name} (from /daq/cycle)")

@@ -1,4 +1,4 @@
-"""Second-law figures and summary of one cylinder against fixed manifolds (sim_core.cylinder_standalone).
+"""Second-law figures and summary of one cylinder against fixed manifolds (cylinder_standalone).
 
     .venv/bin/python benchmarks/availability_single_cylinder.py [--cycles 4] [--fuel-mg 150] [--rpm 1180]
         [--out runs/availability]
@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import argparse
 
-from sim_core.availability import analyse_run, validate_summary
-from sim_core.availability_plots import plot_availability
-from sim_core.cylinder import Cylinder
-from sim_core.cylinder_standalone import run_fixed
+from sim_core.second_law.availability import analyse_run, validate_summary
+from bench_reports.availability_plots import plot_availability
+from sim_core.cylinder.cylinder import Cylinder
+from cylinder_standalone import run_fixed
 
 PAPER = {"work_pct": 42.24, "heat_loss_pct": 17.9, "irreversibility_pct": 14.6,
          "main_irreversibility_share_pct": 94.0, "prechamber_heat_loss_share_pct": 8.0,

@@ -1,4 +1,4 @@
-"""Micro-benchmark: CylinderState at K samples, ros_pkgs.cdr_codec vs convert.py + rclpy (de)serialization.
+"""Micro-benchmark: CylinderState at K samples, bench_wire.codec vs convert.py + rclpy (de)serialization.
 
     .venv/bin/python benchmarks/bench_codec.py [K] [repeats]
 
@@ -17,8 +17,8 @@ import numpy as np  # noqa: E402
 from bench_msgs.msg import CylinderState  # noqa: E402
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 
-from ros_pkgs import convert  # noqa: E402
-from ros_pkgs.cdr_codec import Header, RecordCodec, read_header  # noqa: E402
+from bench_wire import convert  # noqa: E402
+from bench_wire.codec import Header, RecordCodec, read_header  # noqa: E402
 from sim_core.records import N_SPECIES, BlockWindow, CylinderOutput  # noqa: E402
 
 

@@ -21,8 +21,8 @@ sys.path.insert(0, str(ROOT))
 
 
 def plant_at(speed_rpm: float, load_pct: float, block_deg: int):
-    from sim_core.scenario_config import load_scenario
-    from sim_core.scenarios import build_plant
+    from sim_core.run.scenario_config import load_scenario
+    from sim_core.run.scenarios import build_plant
 
     loaded = load_scenario(ROOT / "config/scenarios/steady.yaml",
                            [f"speed_rpm={speed_rpm}", f"load_pct={load_pct}", f"block_deg={block_deg}"])
@@ -42,8 +42,9 @@ def in_process_rtf(plant, cycles: int) -> tuple[float, float]:
 
 
 def graph_wall(plant, cycles: int, record: bool, tmp: Path, single: bool = False) -> tuple[float, float, float]:
-    from ros_pkgs import launcher, topics
-    from sim_core import snapshot
+    from bench_bringup import launcher
+    from bench_wire import topics
+    from sim_core.run import snapshot
 
     run_dir = Path(tempfile.mkdtemp(dir=tmp))
     snap = snapshot.save(snapshot.take(plant), run_dir / "snapshot.pkl")
@@ -52,7 +53,7 @@ def graph_wall(plant, cycles: int, record: bool, tmp: Path, single: bool = False
     if record:
         physical = [topics.SHAFT, topics.BRAKE, topics.AIRPATH, topics.PUMP, *topics.CYLINDERS]
         observers = {t: 1 for t in physical}
-        extra = [([sys.executable, "-m", "ros_pkgs.recorder", "--out", str(run_dir / "bag"), "--use-sim-time",
+        extra = [([sys.executable, "-m", "bench_nodes.recorder", "--out", str(run_dir / "bag"), "--use-sim-time",
                    "--topics", *physical, topics.CLOCK], "recorder")]
     run = launcher.launch_graph(snap, n_blocks, observers=observers, extra=extra, log_dir=run_dir,
                                 single_process=single)
@@ -79,7 +80,7 @@ def main() -> None:
         for K in args.blocks:
             plant = plant_at(args.speed_rpm, args.load_pct, K)
             rtf, ms = in_process_rtf(plant, args.cycles)
-            print(f"  K = {K:2d}  {'in-process (sim_core.plant)':29s} RTF {rtf:7.2f}   ({ms:6.1f} ms per engine cycle)",
+            print(f"  K = {K:2d}  {'in-process (sim_core.run.plant)':29s} RTF {rtf:7.2f}   ({ms:6.1f} ms per engine cycle)",
                   flush=True)
             for single, record in ((False, False), (False, True), (True, True)):
                 wall, sim, total = graph_wall(plant, args.cycles, record, Path(tmp), single)

@@ -40,7 +40,7 @@ def node_threads() -> dict[tuple[str, str], float]:
         except OSError:
             continue
         node = next((a.split(":=", 1)[1] for a in cmd if a.startswith("__node:=")), None)
-        if node is None or "ros_pkgs.nodes.run" not in cmd:
+        if node is None or "bench_nodes.run" not in cmd:
             continue
         name = text[text.index("(") + 1:text.rindex(")")]
         fields = text[text.rindex(")") + 2:].split()
@@ -52,8 +52,8 @@ def node_threads() -> dict[tuple[str, str], float]:
 def main() -> None:
     import bench_graph
 
-    from ros_pkgs import launcher
-    from sim_core import snapshot
+    from bench_bringup import launcher
+    from sim_core.run import snapshot
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--block-deg", type=int, default=10)

@@ -12,8 +12,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from sim_core.scenario_config import load_scenario  # noqa: E402
-from sim_core.scenarios import build_plant  # noqa: E402
+from sim_core.run.scenario_config import load_scenario  # noqa: E402
+from sim_core.run.scenarios import build_plant  # noqa: E402
 
 SPEED_RPM = 1500.0
 

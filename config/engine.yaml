@@ -3,7 +3,7 @@
 # there. Values tagged "Table 1" are the paper's data; "derived" follow from them; "assumed" are engineering
 # choices (MODEL.md [A]); "calibrated" were fitted, and the comment says to what.
 
-engine:                       # sim_core.geometry.EngineGeometry
+engine:                       # sim_core.cylinder.geometry.EngineGeometry
   bore_m: 0.140               # Table 1
   stroke_m: 0.180             # Table 1
   compression_ratio: 17.7     # Table 1 (whole cylinder, prechamber included)
@@ -18,7 +18,7 @@ engine:                       # sim_core.geometry.EngineGeometry
   evo_deg: 296.0              # Table 1: 64 deg bBDC (360)
   evc_deg: 587.0              # Table 1: 47 deg aTDC (540)
 
-fuel_pump:                    # sim_core.fuel_pump.FuelPumpParams  (delivery-map model, MODEL.md 5)
+fuel_pump:                    # sim_core.fuel_system.fuel_pump.FuelPumpParams  (delivery-map model, MODEL.md 5)
   static_timing_deg: 154.0    # paper: static injection timing 154 degCA = 26 deg bTDC (port closure)
   # MODEL.md 5: rated fuel ~205 mg/cycle/cyl at the full-load stop. Calibrated (plant integration, full load
   # at 1500 rpm) to Table 1's 236 kW: 196.2 mg gives 236.4 kW with the combustion and heat-transfer constants
@@ -45,7 +45,7 @@ fuel_pump:                    # sim_core.fuel_pump.FuelPumpParams  (delivery-map
   needle_closing_deg: 2.0     # assumed: needle closing tail after spill
   min_mean_dp_pa: 6.0e+6      # assumed: needle open only while sac p >~ opening p; ~60 bar in prechamber
 
-governor:                     # sim_core.governor.GovernorParams  (paper Eq. 6; z mm, t s, w engine rad/s)
+governor:                     # sim_core.fuel_system.governor.GovernorParams  (paper Eq. 6; z mm, t s, w engine rad/s)
   # calibrated to design targets (no transient data here): natural frequency sqrt(-c2 - c4 w^2) = 30 rad/s
   # at 1500 rpm (21 rad/s at 1000), damping ratio -c1/(2 wn) = 0.70 at 1500 rpm (0.98 at 1000): settles in
   # ~0.2 s (< 2 cycles); droop 8.0 % at 1500 rpm, 9.1 % at 1000 rpm (full-load stop -> no-load rack)
@@ -59,7 +59,7 @@ governor:                     # sim_core.governor.GovernorParams  (paper Eq. 6; 
   full_load_stop_mm: 12.0     # assumed PE-P rack travel to the full-load stop (rated 205 mg)
   no_load_rack_mm: 3.5        # assumed: ~15 % of rated fuel overcomes friction (fmep ~1.7 of 13 bar imep)
 
-dyno:                         # sim_core.dyno.DynoParams  (paper Eq. 5)
+dyno:                         # sim_core.drivetrain.dyno.DynoParams  (paper Eq. 5)
   inertia_kg_m2: 15.6         # Table 1: engine + flywheel + brake (brake ~5.375)
   # lever -> k_L = T_L / w^2 (N m s^2): assumed map, water fill rising faster than lever travel; lever 1
   # absorbs full-load torque down to ~900 rpm (k_L 0.128 at 1000 rpm full load; 0.0887 at 1250 rpm)
@@ -70,7 +70,7 @@ dyno:                         # sim_core.dyno.DynoParams  (paper Eq. 5)
   # diesel torque falls ~8 % below the maximum-torque speed as boost drops)
   full_load_torque_nm: [1400.0, 1520.0, 1502.4]
 
-valves:                       # sim_core.geometry.ValveParams  (MODEL.md 3)
+valves:                       # sim_core.cylinder.geometry.ValveParams  (MODEL.md 3)
   intake_diameter_m: 0.050    # assumed (MODEL.md 3): inlet head 50 mm
   intake_max_lift_m: 0.013    # assumed: 13 mm
   exhaust_diameter_m: 0.045   # assumed: exhaust head 45 mm
@@ -81,10 +81,10 @@ valves:                       # sim_core.geometry.ValveParams  (MODEL.md 3)
   cd_open: 0.5                # ... to 0.5
   ld_full: 0.25               # ... reached at L/D = 0.25 (full lift), constant beyond
 
-throat:                       # sim_core.flow.ThroatParams  (holes: engine.throat_hole_*)
+throat:                       # sim_core.cylinder.flow.ThroatParams  (holes: engine.throat_hole_*)
   discharge_coefficient: 0.8  # assumed (MODEL.md 3)
 
-combustion:                   # sim_core.combustion.CombustionParams  (paper Eqs. 1-3)
+combustion:                   # sim_core.cylinder.combustion.CombustionParams  (paper Eqs. 1-3)
   # Calibrated with heat_transfer and the full plant to the paper's nominal point (1180 rpm, 75 % load,
   # `bench run config/scenarios/steady.yaml --analyse`): main-chamber share of the irreversibilities 94 %,
   # prechamber share of the heat-loss term 8 %, work 42.24 %, heat loss 17.9 % of the fuel availability
@@ -115,7 +115,7 @@ combustion:                   # sim_core.combustion.CombustionParams  (paper Eqs
   # +0.2 % of the fuel availability; the effect saturates, 100 gives +0.15 more)
   throat_fuel_carry_factor: 50.0
 
-heat_transfer:                # sim_core.heat_transfer.HeatTransferParams  (paper Eq. 4)
+heat_transfer:                # sim_core.cylinder.heat_transfer.HeatTransferParams  (paper Eq. 4)
   # Calibrated with the combustion constants above to the nominal point's heat-loss term (17.9 % of the fuel
   # availability; model 16.5 %) and the prechamber's 8 % share of it (model 7.0 %). The prechamber constant is
   # above the main chamber's, as the literature and the paper ("greater values of the Annand constants" in the
@@ -129,7 +129,7 @@ heat_transfer:                # sim_core.heat_transfer.HeatTransferParams  (pape
   head_dt_k: 100.0            # paper: head T_w + 100 K
   pre_dt_k: 100.0             # paper: prechamber wall T_w + 100 K
 
-friction:                     # sim_core.friction.FrictionParams  (Rezeka-Henein, MODEL.md 4)
+friction:                     # sim_core.cylinder.friction.FrictionParams  (Rezeka-Henein, MODEL.md 4)
   # calibrated (cylinder_standalone, rated 1500 rpm full load): fmep ~1.75 bar (mechanical efficiency ~0.87),
   # accessories ~25 %, piston group (rings + skirt) ~ valve train + bearings (~37 % each); motored at
   # 1180 rpm ~1.3 bar.  Split values per part in the comments are the rated shares.
@@ -147,7 +147,7 @@ friction:                     # sim_core.friction.FrictionParams  (Rezeka-Henein
   c_bearing_load: 3.0e-4
   crankcase_p_pa: 1.0e+5
 
-cylinder:                     # sim_core.cylinder.CylinderSettings
+cylinder:                     # sim_core.cylinder.cylinder.CylinderSettings
   reciprocating_mass_kg: 5.5  # assumed: piston + rings + pin + 1/3 con-rod for a 140 mm bore
   initial_p_pa: 1.4e+5         # initial gas state in both chambers (air), before the first block
   initial_t_k: 330.0
@@ -161,7 +161,7 @@ cylinder:                     # sim_core.cylinder.CylinderSettings
   flow_linear_fraction: 0.01  # restriction flow linear in dp below 1 % of the upstream pressure
   throat_flux_limiter: true   # implicit damping of the throat flow only where the explicit step would be unstable
 
-turbocharger:                 # sim_core.turbocharger.AirPathParams  (MODEL.md 7; KKK M4B 754/345)
+turbocharger:                 # sim_core.airpath.turbocharger.AirPathParams  (MODEL.md 7; KKK M4B 754/345)
   # First match (quasi-steady hand match with turbine area 1.9e-3, engine vol. eff. 0.92, exhaust manifold
   # 840 K): rated 1500 rpm full load -> boost 1.69 bar abs, T/C 41 000 rpm, air 0.36 kg/s, p_exh 1.50 bar;
   # 1500 rpm 10 % load (480 K) -> 1.05 bar. The turbine area is now set by the plant integration (below).
@@ -178,7 +178,7 @@ turbocharger:                 # sim_core.turbocharger.AirPathParams  (MODEL.md 7
   initial_exhaust_p_pa: 1.25e+5
   initial_exhaust_t_k: 700.0
   initial_tc_speed_rpm: 30000.0
-  compressor:                 # sim_core.compressor.CompressorParams
+  compressor:                 # sim_core.airpath.compressor.CompressorParams
     map_kind: parametric      # or "table" with map_file (see config/compressor_map_example.csv)
     map_file: compressor_map_example.csv
     impeller_diameter_m: 0.135  # assumed for the M4B frame; sets T/C speed ~41 000 rpm at rated
@@ -192,7 +192,7 @@ turbocharger:                 # sim_core.turbocharger.AirPathParams  (MODEL.md 7
     eta_flow_curvature: 0.5   # eta falls 0.125 at half (or 1.5x) the optimum flow coefficient
     eta_speed_curvature: 0.3  # and 0.075 at half the optimum tip speed
     eta_min: 0.4              # floor far off the map (numerical guard; never reached near the operating line)
-  turbine:                    # sim_core.turbine.TurbineParams
+  turbine:                    # sim_core.airpath.turbine.TurbineParams
     effective_area_m2: 2.3e-3 # equivalent nozzle C_d A; calibrated (plant integration): rated 1500 rpm full load
                               # 238 kW (Table 1: 236) at 205 mg, boost 1.51 bar abs (Fig. 2 axis 1.0-1.7), T/C
                               # 36 400 rpm (<= 45 000); 1250 rpm: 1508 N m, 1.26 bar
@@ -200,7 +200,7 @@ turbocharger:                 # sim_core.turbocharger.AirPathParams  (MODEL.md 7
     eta_max: 0.72             # assumed (total-to-static, steady flow)
     bsr_opt: 0.7              # literature 0.6-0.7 for radial turbines
     eta_min: 0.05             # floor where the BSR parabola would go negative
-  aftercooler:                # sim_core.aftercooler.AftercoolerParams
+  aftercooler:                # sim_core.airpath.aftercooler.AftercoolerParams
     effectiveness: 0.8        # MODEL.md 7: 0.75-0.85
     coolant_t_k: 300.0        # assumed: cooling water ~300 K
     pressure_drop_ref_pa: 3000.0  # assumed: 30 mbar at rated air flow

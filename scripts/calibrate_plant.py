@@ -1,6 +1,6 @@
 """Diagnostics for calibrating the plant constants against the paper's facts (no fitting is automatic).
 
-Runs steady states through ``sim_core.scenarios`` and prints, per point, what the calibration looks at:
+Runs steady states through ``sim_core.run.scenarios`` and prints, per point, what the calibration looks at:
 torque, power, bsfc, boost, T/C speed, rack and fuel, plus the in-cylinder split that explains them
 (cylinder 1: indicated efficiency, gross/pumping work, wall heat of each chamber, burn angles, air-fuel ratio; exhaust
 temperature).  Targets (SAE 2005-01-1131 Table 1, Fig. 2; MODEL.md): full load 1520 N m @ 1250 rpm,
@@ -19,8 +19,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from sim_core.config import CONFIG_DIR  # noqa: E402
-from sim_core.scenario_config import load_scenario  # noqa: E402
-from sim_core.scenarios import run_scenario  # noqa: E402
+from sim_core.run.scenario_config import load_scenario  # noqa: E402
+from sim_core.run.scenarios import run_scenario  # noqa: E402
 
 LHV = 42.5e6
 
@@ -53,7 +53,7 @@ def diagnose(rpm: float, load: float, sets: list[str], with_availability: bool =
         "cycles": r.steady_cycles,
     }
     if with_availability:
-        from sim_core.availability import analyse_run
+        from sim_core.second_law.availability import analyse_run
         recs = [b.cylinders[j] for b in r.plant.recorded_blocks() for j in range(6)]
         eng = analyse_run(recs).summary()["engine"]
         out["availability"] = {k: eng.get(k) for k in (

@@ -1,7 +1,7 @@
 """Sweep one engine constant at the paper's nominal point and show the second-law figures against its targets.
 
 For each value, a steady state at 1180 rpm / 75 % load (``config/scenarios/steady.yaml``) and the engine-mean
-availability summary (``sim_core.availability``). Prints a table, writes ``sweep.csv`` and ``sweep.png``
+availability summary (``sim_core.second_law.availability``). Prints a table, writes ``sweep.csv`` and ``sweep.png``
 (each figure against the swept value, with the paper's band, SAE 2005-01-1131 / issue 4). This is how the
 prechamber trade-off in docs/validation.md was measured; nothing is fitted automatically.
 

@@ -1,7 +1,7 @@
 """Keep numba's on-disk cache honest across modules.
 
 numba's ``cache=True`` keys a cached kernel on its *own* source file only: if a kernel calls a jitted function
-from another module (e.g. ``sim_core.thermo``) and that module changes, the stale machine code (with the old
+from another module (e.g. ``sim_core.properties.thermo``) and that module changes, the stale machine code (with the old
 callee inlined) is loaded silently. ``guard`` stores a hash of the callee modules' sources next to the cache and
 flushes the caller's cache entries when the hash changes.
 """

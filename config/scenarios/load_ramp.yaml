@@ -1,6 +1,6 @@
 # The paper's transient (Fig. 3): steady 1180 rpm at 10 % load, then the brake lever ramps in ramp_time_s to
 # the k_L that absorbs 75 % of the full-load torque at 1180 rpm; governor free (fixed speed lever).
-# Keys: sim_core.scenario_config.Scenario.
+# Keys: sim_core.run.scenario_config.Scenario.
 kind: load_ramp
 speed_rpm: 1180          # initial steady state ...
 load_pct: 10             # ... at 10 % load

@@ -1,6 +1,6 @@
 # Steady state at a speed and load: dyno speed hold, rack by a slow outer controller on the cycle-mean brake
 # torque (rack at the full-load stop for load_pct = 100), run to cyclic convergence.
-# Keys: sim_core.scenario_config.Scenario. Override with `bench run ... --set key=value`; engine parameters
+# Keys: sim_core.run.scenario_config.Scenario. Override with `bench run ... --set key=value`; engine parameters
 # as --set <engine.yaml section>.<key>=value.
 kind: steady
 speed_rpm: 1180          # paper's nominal point

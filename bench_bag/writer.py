@@ -1,0 +1,211 @@
+"""A rosbag2-layout bag writer (folder + ``NAME_0.mcap`` + ``metadata.yaml``), no ROS import needed.
+
+    w = BagWriter("bags/run1", run_metadata={"scenario": "nominal", "config_hash": "...", "git_revision": "..."})
+    w.add_topic("/shaft/state", "bench_msgs/msg/ShaftState", [bag_format.qos_dict(depth=1000)], "RIHS01_...")
+    w.write("/shaft/state", cdr_bytes, log_time_ns)
+    w.close()
+
+Format: see ``bench_bag.format`` (what rosbag2 Jazzy writes).  Durability: ``flush()`` closes the
+open chunk, writes it and fsyncs; ``write`` and ``maybe_flush`` do so when ``flush_period_s`` of wall
+time passed since the last flush, so a killed writer loses at most that much (``bag_recover``).
+Run metadata goes into an MCAP metadata record ``bench_run`` and into ``custom_data`` of the bag info.
+
+Determinism: the file holds no wall-clock value.  The canonical form of a bag (``bag_order``): every
+channel first, in topic-name order, then the messages sorted by (log time, topic, cylinder, arrival),
+in chunks closed by size (``chunk_size``) only.  The live file is a journal in call order whose chunks
+also close on flushes (which follow wall time), so ``close()`` rewrites it in canonical form unless the
+calls already were canonical.  The same topics and messages with the same times therefore give the same
+bytes, whatever the order in which they arrived and however the flushes fell.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import threading
+import time
+from pathlib import Path
+
+from mcap.writer import CompressionType, Writer
+
+from bench_bag import format as fmt
+from bench_bag import order as bag_order
+
+RUN_METADATA_NAME = "bench_run"
+LIBRARY = "virtual-test-bench bag_writer 1"
+DEFAULT_CHUNK_SIZE = 1 << 20
+DEFAULT_FLUSH_PERIOD_S = 0.5
+_COMPRESSION = {"none": CompressionType.NONE, "": CompressionType.NONE,
+                "zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}
+
+
+def fsync_write(path: Path, text: str) -> None:
+    """Write a small text file atomically (temp file, fsync, rename)."""
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+class BagWriter:
+    """Writes one bag. Not re-entrant across processes; thread-safe within one (one lock)."""
+
+    def __init__(self, bag_dir, *, run_metadata: dict | None = None, chunk_size: int = DEFAULT_CHUNK_SIZE,
+                 compression: str = "none", flush_period_s: float | None = DEFAULT_FLUSH_PERIOD_S,
+                 ros_distro: str = fmt.ROS_DISTRO, canonical: bool = True, mcap_path=None,
+                 write_metadata_yaml: bool = True):
+        self.bag_dir = Path(bag_dir)
+        if self.bag_dir.exists() and any(self.bag_dir.iterdir()) and mcap_path is None:
+            raise FileExistsError(f"bag folder {self.bag_dir} exists and is not empty")
+        self.bag_dir.mkdir(parents=True, exist_ok=True)
+        self.file_name = fmt.mcap_file_name(self.bag_dir)
+        self.path = Path(mcap_path) if mcap_path else self.bag_dir / self.file_name
+        self.run_metadata = {str(k): str(v) for k, v in (run_metadata or {}).items()}
+        self.ros_distro = ros_distro
+        self.chunk_size = chunk_size
+        self.compression = compression
+        self.flush_period_s = flush_period_s
+        self.canonical = canonical
+        self.write_metadata_yaml = write_metadata_yaml
+        self.topics: dict[str, dict] = {}   # name -> bag_format.bag_info topic entry (+ channel id, qos text)
+        self._schemas: dict[str, int] = {}
+        self._lock = threading.Lock()
+        self._pending = 0          # messages written since the last flush()
+        self._irregular = False    # a flush closed a chunk before it was full
+        self._unordered = False    # the calls were not in canonical order (see the module docstring)
+        self._last_key: tuple = ()
+        self._last_flush = time.monotonic()
+        self._closed = False
+        self._file = open(self.path, "wb")
+        self._mcap = Writer(self._file, chunk_size=chunk_size, compression=_COMPRESSION[compression])
+        self._mcap.start(profile=fmt.PROFILE, library=LIBRARY)
+        if self.run_metadata:
+            self._mcap.add_metadata(RUN_METADATA_NAME, self.run_metadata)
+        self._write_bag_info()
+        self._sync()
+
+    # ---- topics and messages ----------------------------------------------------------------------
+
+    def add_topic(self, name: str, type_name: str, qos_profiles: list[dict] | str = (), type_hash: str = "",
+                  definition_text: str | None = None) -> None:
+        """Declare a topic before its first message. ``qos_profiles``: the publishers' offered QoS
+        (``bag_format.qos_dict`` maps, or the YAML text as stored); ``definition_text``: the
+        ``ros2msg`` schema (default: ``bag_format.full_definition(type_name)``). A second
+        declaration of the same topic is ignored."""
+        if definition_text is None:
+            definition_text = fmt.full_definition(type_name)
+        qos_text = qos_profiles if isinstance(qos_profiles, str) else fmt.qos_yaml(list(qos_profiles))
+        with self._lock:
+            if name in self.topics:
+                return
+            if self._last_key or any(t > name for t in self.topics):
+                self._unordered = True  # canonical: every channel before the messages, in name order
+            schema_id = self._schemas.get(type_name)
+            if schema_id is None:
+                schema_id = self._mcap.register_schema(type_name, fmt.SCHEMA_ENCODING, definition_text.encode())
+                self._schemas[type_name] = schema_id
+            channel_id = self._mcap.register_channel(
+                name, fmt.MESSAGE_ENCODING, schema_id,
+                {"offered_qos_profiles": qos_text, "topic_type_hash": type_hash})
+            self.topics[name] = {"name": name, "type": type_name, "channel_id": channel_id,
+                                 "offered_qos_profiles": fmt.parse_qos_yaml(qos_text),
+                                 "type_description_hash": type_hash, "message_count": 0,
+                                 "start_ns": None, "end_ns": None}
+
+    def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
+        """Append one serialized (CDR) message. ``publish_time_ns`` defaults to the log time."""
+        with self._lock:
+            entry = self.topics[topic]
+            t = int(log_time_ns)
+            key = bag_order.sort_key(t, topic, entry["type"], data)
+            if key < self._last_key:
+                self._unordered = True
+            self._last_key = key
+            self._mcap.add_message(entry["channel_id"], t, bytes(data),
+                                   t if publish_time_ns is None else int(publish_time_ns))
+            entry["message_count"] += 1
+            entry["start_ns"] = t if entry["start_ns"] is None else min(entry["start_ns"], t)
+            entry["end_ns"] = t if entry["end_ns"] is None else max(entry["end_ns"], t)
+            self._pending += 1
+            self._maybe_flush_locked()
+
+    @property
+    def message_count(self) -> int:
+        return sum(t["message_count"] for t in self.topics.values())
+
+    # ---- durability --------------------------------------------------------------------------------
+
+    def maybe_flush(self) -> None:
+        """``flush()`` if ``flush_period_s`` of wall time passed since the last one (call it from a timer)."""
+        with self._lock:
+            self._maybe_flush_locked()
+
+    def _maybe_flush_locked(self) -> None:
+        if (self.flush_period_s is not None and self._pending and not self._closed
+                and time.monotonic() - self._last_flush >= self.flush_period_s):
+            self._flush_locked()
+
+    def flush(self) -> None:
+        """Close the open chunk, write everything to the file and fsync it."""
+        with self._lock:
+            if not self._closed:
+                self._flush_locked()
+
+    def _flush_locked(self) -> None:
+        if self._pending:
+            self._irregular = True
+        self._mcap.flush()
+        self._sync()
+        self._pending = 0
+        self._last_flush = time.monotonic()
+
+    def _sync(self) -> None:
+        self._file.flush()
+        os.fsync(self._file.fileno())
+
+    # ---- bag info -----------------------------------------------------------------------------------
+
+    def bag_info(self) -> dict:
+        return fmt.bag_info(self.file_name, list(self.topics.values()), self.run_metadata, self.ros_distro)
+
+    def _write_bag_info(self) -> None:
+        self._mcap.add_metadata(fmt.ROSBAG2_METADATA_NAME,
+                                {"serialized_metadata": fmt.dump_yaml(self.bag_info())})
+
+    def close(self) -> dict:
+        """Finish the file (summary, footer), write ``metadata.yaml``; returns the bag info."""
+        with self._lock:
+            if self._closed:
+                return self.bag_info()
+            self._closed = True
+            # Close the last chunk first so the final bag-info record always follows the data
+            # (the same layout whether or not flushes happened).
+            not_canonical = self._irregular or self._unordered
+            self._mcap.flush()
+            self._write_bag_info()
+            self._mcap.finish()
+            self._sync()
+            self._file.close()
+            info = self.bag_info()
+        if self.write_metadata_yaml:  # before the rewrite: a kill during it leaves a valid bag
+            fsync_write(self.bag_dir / "metadata.yaml", fmt.metadata_yaml(info))
+        if self.canonical and not_canonical:
+            from bench_bag.recover import rewrite  # canonical form: sorted, chunked by size only
+            try:
+                report = rewrite(self.path, self.bag_dir, chunk_size=self.chunk_size, compression=self.compression,
+                                 write_metadata_yaml=False, expect_messages=info["message_count"],
+                                 indexed=True)
+            except Exception as exc:  # the journal is a complete bag already: keep it
+                print(f"bag_writer: canonical rewrite of {self.path} skipped: {exc}", file=sys.stderr)
+            else:
+                if report["info"] != info and self.write_metadata_yaml:  # keep it equal to the .mcap
+                    fsync_write(self.bag_dir / "metadata.yaml", fmt.metadata_yaml(report["info"]))
+                info = report["info"]
+        return info
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -1,0 +1,136 @@
+"""Node ``daq``: the data-acquisition system of the bench, behind a driver (bench_nodes.daq_drivers).
+
+With the ``sim`` driver it listens to every physical topic, assembles each block once all its parts have
+arrived, and publishes the measured crank-angle channels (/daq/crank) and time channels (/daq/time).
+Other drivers (``replay``, real ones) are read as the sim clock advances. Per engine cycle it publishes the
+test-bed summary (/daq/cycle, sim_core.measures.cycle_summary) computed from the physical topics.
+"""
+from __future__ import annotations
+
+import sys
+
+import rclpy
+from bench_msgs.msg import (AirPathState, BrakeState, CycleSummary, CylinderState, DaqCrankChannels,
+                            DaqTimeChannels, PumpState, ShaftState)
+from rclpy.node import Node
+
+from bench_wire import convert
+
+from bench_wire import topics
+from bench_nodes.daq_drivers import load_driver
+from bench_nodes.lockstep import LOCKSTEP_QOS, GatedPublisher, expected_counts, spin_observer
+from bench_wire.codec import RecordCodec, read_header
+from sim_core.measures.cycle_summary import summarize_cycle
+from sim_core.drivetrain.dyno import Dyno
+from sim_core.run.engine_config import EngineConfig
+from sim_core.records import AirPathOutput, CylinderOutput, PumpOutput, ShaftOutput
+
+PARTS = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.PUMP: PumpState, topics.AIRPATH: AirPathState,
+         **{t: CylinderState for t in topics.CYLINDERS}}
+
+
+class DaqNode(Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("daq", **kwargs)
+        self.messages_handled = 0
+        self.declare_parameter("driver", "sim")
+        self.declare_parameter("file", "")
+        self.declare_parameter("engine_file", "config/engine.yaml")
+        engine = EngineConfig.load(self.get_parameter("engine_file").value)
+        self.swept_volume_m3 = engine.engine.swept_volume_m3
+        self._brake = Dyno(engine.dyno, 100.0)   # only its load % conversion (full-load torque curve)
+        self._cycle_blocks: list = []
+        self._cycle_start_s = 0.0
+        self._cycle_index = 0
+        self.driver = load_driver(str(self.get_parameter("driver").value))
+        self.driver.configure({"file": self.get_parameter("file").value})
+        self.driver.start()
+        expected = expected_counts(self)
+        self.crank_pub = GatedPublisher(self.create_publisher(DaqCrankChannels, topics.DAQ_CRANK, LOCKSTEP_QOS),
+                                     expected.get(topics.DAQ_CRANK, 0))
+        self.time_pub = GatedPublisher(self.create_publisher(DaqTimeChannels, topics.DAQ_TIME, LOCKSTEP_QOS),
+                                     expected.get(topics.DAQ_TIME, 0))
+        self.cycle_pub = GatedPublisher(self.create_publisher(CycleSummary, topics.DAQ_CYCLE, LOCKSTEP_QOS),
+                                        expected.get(topics.DAQ_CYCLE, 0))
+        self.blocks: dict[int, dict] = {}
+        self.create_timer(0.1, lambda: [g.poll() for g in (self.crank_pub, self.time_pub, self.cycle_pub)])
+        self.codecs = {"shaft": RecordCodec(ShaftOutput, ShaftState, BrakeState), "pump": RecordCodec(PumpOutput, PumpState),
+                       "air": RecordCodec(AirPathOutput, AirPathState), "cyl": RecordCodec(CylinderOutput, CylinderState)}
+        for topic, cls in PARTS.items():
+            self.create_subscription(cls, topic, lambda raw, t=topic: self.on_part(t, raw), LOCKSTEP_QOS, raw=True)
+
+    def on_part(self, topic: str, raw: bytes) -> None:
+        self.messages_handled += 1
+        header = read_header(raw)
+        b = header.block_index
+        parts = self.blocks.setdefault(b, {})
+        parts[topic] = raw
+        if len(parts) < len(PARTS):
+            return
+        del self.blocks[b]
+        if b == 0:
+            self._cycle_start_s = header.stamp_s
+            self.driver.configure({"start_time_s": self._cycle_start_s, "file": self.get_parameter("file").value})
+            return
+        c = self.codecs
+        physical = {
+            "shaft": c["shaft"].decode(parts[topics.SHAFT], parts[topics.BRAKE]),
+            "pump": c["pump"].decode(parts[topics.PUMP]),
+            "air": c["air"].decode(parts[topics.AIRPATH]),
+            "cylinders": [c["cyl"].decode(parts[t]) for t in topics.CYLINDERS],
+        }
+        header = read_header(parts[topics.SHAFT])
+        self._add_to_cycle(header, physical)
+        for kind, ch in self.driver.read(float(physical["shaft"].time_s[-1]), physical):
+            if kind == "crank":
+                out = DaqCrankChannels(driver=self.driver.name, names=list(ch.names), units=list(ch.units))
+                convert.fill_header(out, None, header.stamp_s)
+                out.header.block_index, out.header.start_deg, out.header.n_deg = b, header.start_deg, header.n_deg
+                out.crank_angle_deg = convert.to_seq(ch.axis)
+            else:
+                out = DaqTimeChannels(stamp=convert.time_msg(float(ch.axis[-1])), driver=self.driver.name,
+                                      names=list(ch.names), units=list(ch.units))
+                out.time_s = convert.to_seq(ch.axis)
+            out.values = convert.to_seq(ch.values.reshape(-1))
+            (self.crank_pub if kind == "crank" else self.time_pub).publish(out)
+
+    def _add_to_cycle(self, header, physical) -> None:
+        """Collect the blocks of the current engine cycle; publish its summary when it closes."""
+        from types import SimpleNamespace
+
+        self._cycle_blocks.append(SimpleNamespace(shaft=physical["shaft"], air=physical["air"], pump=physical["pump"],
+                                                  cylinders=physical["cylinders"]))
+        if (header.start_deg + header.n_deg) % 720:
+            return
+        s = summarize_cycle(self._cycle_blocks, self._cycle_start_s, self.swept_volume_m3, self._brake.load_fraction)
+        msg = CycleSummary(stamp=convert.time_msg(s["time_s"]), cycle=self._cycle_index)
+        for key in ("speed_rpm", "imep_bar", "bmep_bar", "torque_nm", "power_kw", "bsfc_g_per_kwh", "boost_bar",
+                    "tc_speed_rpm", "rack_mm", "load_pct"):
+            setattr(msg, key, float(s[key]))
+        msg.pmax_main_bar = [float(s[f"pmax_main_bar_{i}"]) for i in range(1, 7)]
+        msg.pmax_pre_bar = [float(s[f"pmax_pre_bar_{i}"]) for i in range(1, 7)]
+        msg.fuel_mg = [float(s[f"fuel_mg_{i}"]) for i in range(1, 7)]
+        self.cycle_pub.publish(msg)
+        self._cycle_blocks = []
+        self._cycle_start_s = s["time_s"]
+        self._cycle_index += 1
+
+    def destroy_node(self):
+        self.driver.stop()
+        return super().destroy_node()
+
+
+def main(argv=None) -> int:
+    rclpy.init(args=argv if argv is not None else sys.argv,
+               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    try:
+        node = DaqNode()
+    except ValueError as exc:
+        print(f"daq: error: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    return spin_observer(node)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

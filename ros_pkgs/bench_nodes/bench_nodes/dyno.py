@@ -1,0 +1,265 @@
+"""Node ``dyno``: the hydraulic brake + shaft (sim_core.drivetrain.dyno), owner of /clock and of the bench commands.
+
+Commands take effect at the start of the next block the dyno computes. A LoadRamp is installed there as
+a sim_core LeverRamp from its ``start_time_s`` (or that block's start, if later); the lever then moves in
+sim time inside sim_core.drivetrain.dyno, degree by degree. A goal that arrives before its start time therefore
+gives the same run whenever it arrived, the same as ``bench run`` of the scenario (``ramp_command``).
+Bad commands are refused with a message and change nothing.
+
+/clock and /bench/status are not block topics: /clock is published when ``clock_period_s`` of sim time
+has passed since the last one (0 = every block), /bench/status at every ``status_period_deg`` crank degrees
+and whenever the state or the target changes; both always at the first and the last block. Every /clock
+and status message subscribed by the other nodes costs each of them a reception per message, so
+publishing them every block at K = 10 cost about a third of the graph's CPU (docs/performance.md).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from bench_msgs.action import LoadRamp
+from bench_msgs.msg import BenchStatus, BrakeState, CylinderState, ShaftState
+from bench_msgs.srv import Hold, Stop
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from bench_wire import convert
+
+from bench_wire import topics
+from bench_wire.codec import RecordCodec
+from bench_nodes.physics_node import PhysicsNode
+from sim_core.run import schedule
+from sim_core.records import CylinderOutput, ShaftOutput
+from sim_core.run.scenarios import RampCommand
+from sim_core.units import RPM_PER_RAD_S
+
+TORQUE_FIELDS = ("gas_torque_nm", "inertia_torque_nm", "friction_torque_nm")
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+MAX_LOAD_PCT = 110.0
+
+
+def ramp_refusal(target_load_pct: float, duration_s: float, start_time_s: float = 0.0,
+                 reference_speed_rpm: float = 0.0) -> str:
+    """Why a LoadRamp goal is refused ('' when it is acceptable)."""
+    if not math.isfinite(target_load_pct) or not 0.0 <= target_load_pct <= MAX_LOAD_PCT:
+        return f"target_load_pct = {target_load_pct!r}: must be a number in 0..{MAX_LOAD_PCT:g} %"
+    if not math.isfinite(duration_s) or duration_s <= 0.0:
+        return f"duration_s = {duration_s!r}: must be a positive number of seconds"
+    if not math.isfinite(start_time_s) or start_time_s < 0.0:
+        return f"start_time_s = {start_time_s!r}: must be a sim time >= 0 s (0 = at the next block)"
+    if not math.isfinite(reference_speed_rpm) or reference_speed_rpm < 0.0:
+        return f"reference_speed_rpm = {reference_speed_rpm!r}: must be >= 0 rpm (0 = the current speed)"
+    return ""
+
+
+class DynoNode(PhysicsNode):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("dyno", **kwargs)
+        self.declare_parameter("scenario", "")
+        self.dyno = self.snap.components.dyno
+        self.codec = RecordCodec(ShaftOutput, ShaftState, BrakeState)
+        self.cyl = RecordCodec(CylinderOutput, CylinderState)
+        self.add_output(topics.SHAFT, ShaftState)
+        self.add_output(topics.BRAKE, BrakeState)
+        # keep-all like the block topics: with a history of 10, a recorder lagging more than 10 /clock messages
+        # behind lost one, and two runs of the same config gave different bags (test_bag_determinism)
+        self.clock_pub = self.add_output(topics.CLOCK, Clock)
+        self.status_pub = self.add_output(topics.STATUS, BenchStatus, LATCHED)
+        for topic in topics.CYLINDERS:
+            self.add_input(topic, CylinderState)
+        self.declare_parameter("clock_period_s", 0.005)
+        self.declare_parameter("status_period_deg", 720)
+        self.clock_period_s = float(self.get_parameter("clock_period_s").value)
+        self.status_period_deg = int(self.get_parameter("status_period_deg").value)
+        if not (math.isfinite(self.clock_period_s) and self.clock_period_s >= 0.0):
+            raise ValueError(f"clock_period_s = {self.clock_period_s!r}: must be >= 0 s (0 = every block)")
+        if self.status_period_deg < 0:
+            raise ValueError(f"status_period_deg = {self.status_period_deg}: must be >= 0 deg (0 = every block)")
+        self._next_clock_s = -math.inf
+        self._status_sent = None       # (state, target) of the last status published
+        self.state = "RUNNING"
+        self.target_load_pct = math.nan
+        self._pending_ramp = None      # (goal handle, RampCommand) to install at the next block
+        self._active = None            # (goal handle, start time, end time, target %)
+        self._ramp_complete = False
+        self._ramp_errors: dict[int, str] = {}   # id(goal handle) -> why its ramp could not be installed
+        self._last_shaft = self._ramp_end_shaft = self.snap.prev.shaft
+        ActionServer(self, LoadRamp, topics.LOAD_RAMP, execute_callback=self._execute_ramp,
+                     goal_callback=lambda goal: GoalResponse.ACCEPT,
+                     cancel_callback=lambda handle: CancelResponse.ACCEPT)
+        self.create_service(Hold, topics.HOLD, self._on_hold)
+        self.create_service(Stop, topics.STOP, self._on_stop)
+        self.warm_up(lambda c, prev, w: schedule.step_dyno(c.dyno, w, prev.cylinders))
+
+    # ---- messages -----------------------------------------------------------------------------------
+    def _msgs(self, shaft, block_index: int, start_time_s: float) -> dict:
+        load_pct = self.dyno.load_pct(shaft.load_coefficient_nm_s2, shaft.speed_rad_s)
+        s_raw, b_raw = self.codec.encode(shaft, self.header(block_index, start_time_s), load_pct=load_pct)
+        msgs = {topics.SHAFT: s_raw, topics.BRAKE: b_raw}
+        t_end = float(shaft.time_s[-1])
+        last = self.state == "STOPPED" or (self.stop_after_blocks and block_index >= self.stop_after_blocks)
+        if block_index == 0 or last or t_end >= self._next_clock_s:
+            msgs[topics.CLOCK] = Clock(clock=convert.time_msg(t_end))
+            self._next_clock_s = t_end + self.clock_period_s
+        end_deg = self.k0 * self.K + block_index * self.K
+        on_period = self.status_period_deg == 0 or end_deg % self.status_period_deg < self.K
+        if block_index == 0 or last or on_period or self._status_sent != self._status_key():
+            msgs[topics.STATUS] = self._status(shaft, block_index)
+        return msgs
+
+    def _status_key(self) -> tuple:
+        return self.state, None if math.isnan(self.target_load_pct) else self.target_load_pct
+
+    def _status(self, shaft, block_index: int) -> BenchStatus:
+        w = float(shaft.speed_rad_s[-1])
+        self._status_sent = self._status_key()
+        return BenchStatus(stamp=convert.time_msg(float(shaft.time_s[-1])), state=self.state,
+                           scenario=str(self.get_parameter("scenario").value), block_index=block_index,
+                           speed_rpm=w * RPM_PER_RAD_S,
+                           load_pct=self._load_pct(shaft),
+                           target_load_pct=self.target_load_pct, message="")
+
+    def initial_msgs(self):
+        return self._msgs(self.snap.prev.shaft, 0, self.start_time_s)
+
+    def advance_msgs(self, block_index, inputs):
+        t_start = float(self._last_shaft.time_s[-1])
+        self._apply_commands(t_start)
+        cylinders = [self.cyl.decode(inputs[t], fields=TORQUE_FIELDS) for t in topics.CYLINDERS]
+        shaft = schedule.step_dyno(self.dyno, self.window(block_index), cylinders)
+        self._last_shaft = shaft
+        if self.stop_after_blocks and block_index >= self.stop_after_blocks:
+            self.state = "STOPPED"
+        return self._msgs(shaft, block_index, t_start)
+
+    # ---- commands -------------------------------------------------------------------------------------
+    def _apply_commands(self, t_start: float) -> None:
+        if self._pending_ramp is not None:
+            handle, cmd = self._pending_ramp
+            self._pending_ramp = None
+            if cmd.start_time_s < t_start:
+                cmd = dataclasses.replace(cmd, start_time_s=t_start)
+            try:
+                self.dyno.set_lever_ramp(self._with_speed(cmd).lever_ramp(self.dyno))
+            except ValueError as exc:   # the brake cannot absorb it at this speed: refuse, change nothing
+                self._ramp_errors[id(handle)] = f"refused at sim time {t_start:.4f} s: {exc}"
+            else:
+                self._active = (handle, cmd.start_time_s, cmd.start_time_s + cmd.duration_s, cmd.target_load_pct)
+        if self._active is not None:
+            handle, t_ramp, t_end, target = self._active
+            if t_start >= t_ramp and self.state != "RAMPING":
+                self.state, self.target_load_pct = "RAMPING", target
+            if t_start >= t_end:
+                self._active = None
+                self.state = "RUNNING"
+                self._ramp_complete = True
+                self._ramp_end_shaft = self._last_shaft  # the result reports this block start, not wall timing
+
+    def _with_speed(self, cmd: RampCommand) -> RampCommand:
+        """``cmd`` with reference speed 0 replaced by the current shaft speed."""
+        if cmd.reference_speed_rpm != 0.0:
+            return cmd
+        return dataclasses.replace(cmd, reference_speed_rpm=float(self._last_shaft.speed_rad_s[-1]) * RPM_PER_RAD_S)
+
+    def _hold_here(self) -> float:
+        t = float(self._last_shaft.time_s[-1])
+        self.dyno.set_lever(self.dyno.lever_at(t))
+        self.state = "HOLDING"
+        return self._load_pct(self._last_shaft)
+
+    async def _execute_ramp(self, handle):
+        goal = handle.request
+        result = LoadRamp.Result()
+        refusal = ramp_refusal(goal.target_load_pct, goal.duration_s, goal.start_time_s, goal.reference_speed_rpm)
+        cmd = RampCommand(float(goal.target_load_pct), float(goal.duration_s), float(goal.start_time_s),
+                          float(goal.reference_speed_rpm))
+        if not refusal:
+            at = self._with_speed(cmd)
+            try:
+                at.lever_ramp(self.dyno)
+            except ValueError as exc:  # beyond the brake at that speed
+                refusal = f"target_load_pct = {cmd.target_load_pct!r} at {at.reference_speed_rpm:.0f} rpm: {exc}"
+        if refusal or self._active is not None or self._pending_ramp is not None:
+            result.success = False
+            result.message = refusal or "a ramp is already running: cancel it or call /dyno/hold first"
+            self.get_logger().warning(f"LoadRamp refused: {result.message}")
+            handle.abort()
+            return result
+        self._ramp_complete = False
+        self._pending_ramp = (handle, cmd)
+        if goal.start_time_s > 0.0 and goal.start_time_s < float(self._last_shaft.time_s[-1]):
+            self.get_logger().warning(f"LoadRamp start_time_s = {goal.start_time_s:.4f} s has passed "
+                                      f"(sim time {float(self._last_shaft.time_s[-1]):.4f} s): starting now")
+        feedback = LoadRamp.Feedback()
+        while not self._ramp_complete:
+            if not self._owns(handle) or self.finished:   # /dyno/hold or /dyno/stop took over
+                handle.abort()
+                result.success = False
+                result.message = ("stopped: the bench is stopping" if self.finished else
+                                  self._ramp_errors.pop(id(handle), "interrupted by /dyno/hold"))
+                result.final_load_pct = self._load_pct(self._last_shaft)
+                return result
+            if handle.is_cancel_requested:
+                self._pending_ramp = None
+                self._active = None
+                load = self._hold_here()
+                handle.canceled()
+                result.success, result.message, result.final_load_pct = False, "cancelled: holding", load
+                return result
+            shaft = self._last_shaft
+            t = float(shaft.time_s[-1])
+            w = float(shaft.speed_rad_s[-1])
+            feedback.elapsed_s = 0.0 if self._active is None else max(0.0, t - self._active[1])
+            feedback.current_load_pct = self._load_pct(shaft)
+            feedback.speed_rpm = w * RPM_PER_RAD_S
+            handle.publish_feedback(feedback)
+            await self._sleep_a_block()
+        shaft = self._ramp_end_shaft
+        w = float(shaft.speed_rad_s[-1])
+        handle.succeed()
+        result.success, result.message = True, "ramp complete"
+        result.final_load_pct = self._load_pct(shaft)
+        result.final_speed_rpm = w * RPM_PER_RAD_S
+        return result
+
+    def _load_pct(self, shaft) -> float:
+        """Brake load at the end of block ``shaft``, % of the full-load torque at that speed."""
+        return 100.0 * float(self.dyno.load_fraction(float(shaft.load_coefficient_nm_s2[-1]),
+                                                     float(shaft.speed_rad_s[-1])))
+
+    def _owns(self, handle) -> bool:
+        """Whether goal ``handle`` is the ramp waiting for its block or the one running."""
+        return any(entry is not None and entry[0] is handle for entry in (self._pending_ramp, self._active))
+
+    async def _sleep_a_block(self) -> None:
+        """Yield to the executor until the dyno has completed another block."""
+        from rclpy.clock import Clock as RosClock, ClockType
+        from rclpy.task import Future
+
+        fut = Future()
+        done = self.blocks_done
+
+        def check():
+            if self.blocks_done != done or self.finished or self.error is not None:
+                timer.cancel()
+                fut.set_result(True)
+
+        timer = self.create_timer(0.01, check, clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        await fut
+        self.destroy_timer(timer)
+
+    def _on_hold(self, request, response):
+        self._pending_ramp = None
+        self._active = None
+        response.load_pct = self._hold_here()
+        response.success, response.message = True, f"holding at {response.load_pct:.1f} %"
+        return response
+
+    def _on_stop(self, request, response):
+        self.state = "STOPPED"
+        self.status_pub.publish(self._status(self._last_shaft, self.blocks_done))
+        self.finished = True
+        response.success, response.message = True, f"stopping after block {self.blocks_done}: {request.reason}"
+        return response

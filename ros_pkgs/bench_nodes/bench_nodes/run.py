@@ -1,0 +1,80 @@
+"""Run one bench node in this process: ``python -m bench_nodes.run KIND [--ros-args ...]``.
+
+KIND is cylinder, fuel_pump, dyno or turbocharger. Exit code 0 at the end of the run, 3 on a lock-step
+fault (the message names the topic and partner), 2 on bad parameters.
+"""
+from __future__ import annotations
+
+import signal
+import sys
+import time
+
+import rclpy
+
+from bench_nodes.lockstep import LockstepError, spin_until_done
+
+
+def node_class(kind: str):
+    if kind == "cylinder":
+        from bench_nodes.cylinder import CylinderNode as cls
+    elif kind == "fuel_pump":
+        from bench_nodes.fuel_pump import FuelPumpNode as cls
+    elif kind == "dyno":
+        from bench_nodes.dyno import DynoNode as cls
+    elif kind == "turbocharger":
+        from bench_nodes.turbocharger import TurbochargerNode as cls
+    else:
+        raise ValueError(f"node kind = {kind!r}: must be cylinder, fuel_pump, dyno or turbocharger")
+    return cls
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv if argv is None else argv)
+    args = rclpy.utilities.remove_ros_args(argv)
+    if len(args) < 2:
+        print("usage: python -m bench_nodes.run KIND [--ros-args ...]", file=sys.stderr)
+        return 2
+    # our own signal handling: Ctrl-C / SIGTERM end the spin loop, the node flushes and exits 130
+    rclpy.init(args=argv, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.append(1))
+    try:
+        node = node_class(args[1])()
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"{args[1]}: error: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    from bench_msgs.msg import BenchStatus
+
+    from bench_wire import topics
+    from bench_nodes.dyno import LATCHED
+
+    if args[1] != "dyno":
+        node.follow_bench_status(topics.STATUS, BenchStatus, LATCHED)
+    code = 0
+    try:
+        import os
+        prof_dir = os.environ.get("BENCH_PROFILE_DIR")
+        if prof_dir:
+            import cProfile
+            prof = cProfile.Profile(time.thread_time)
+            prof.runcall(spin_until_done, node, stop=lambda: bool(stop))
+            prof.dump_stats(f"{prof_dir}/{node.get_name()}.prof")
+        else:
+            spin_until_done(node, stop=lambda: bool(stop))
+        if node.started_at is not None and node.finished_at is not None:
+            # wall time of the block exchange itself (start-up and teardown excluded), for benchmarks
+            print(f"lockstep: {node.get_name()} {node.blocks_done} blocks in "
+                  f"{node.finished_at - node.started_at:.3f} s (process CPU {time.process_time():.2f} s)", flush=True)
+    except LockstepError as exc:
+        print(f"error: {exc}", file=sys.stderr, flush=True)
+        code = 3
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 130 if stop and code == 0 else code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,64 @@
+"""Run every physics node of the bench in THIS process on one executor (``bench up --single-process``).
+
+``python -m bench_nodes.run_all PLAN.json``: the plan is the launcher's list of [kind, ros-args] pairs,
+the same arguments the separate processes would get. Exit code 0 when every node finished its blocks,
+3 when one reported a lock-step fault.
+"""
+from __future__ import annotations
+
+import json
+import signal
+import sys
+
+import rclpy
+
+from bench_nodes.lockstep import make_executor
+from bench_nodes.run import node_class
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv if argv is None else argv)
+    plan = json.loads(open(argv[1]).read())
+    rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.append(1))
+    from bench_msgs.msg import BenchStatus
+
+    from bench_wire import topics
+    from bench_nodes.dyno import LATCHED
+
+    nodes = []
+    for kind, ros_args in plan:
+        node = node_class(kind)(cli_args=ros_args)
+        if kind != "dyno":
+            node.follow_bench_status(topics.STATUS, BenchStatus, LATCHED)
+        node.stop_requested = lambda: bool(stop)
+        nodes.append(node)
+    executor = make_executor()
+    for node in nodes:
+        executor.add_node(node)
+    code = 0
+    try:
+        while not stop and not all(n.finished or n.error for n in nodes):
+            executor.spin_once(timeout_sec=0.1)
+        for n in nodes:
+            if n.started_at is not None and n.finished_at is not None:
+                print(f"lockstep: {n.get_name()} {n.blocks_done} blocks in {n.finished_at - n.started_at:.3f} s",
+                      flush=True)
+        for n in nodes:
+            if n.error is not None:
+                print(f"error: {n.error}", file=sys.stderr, flush=True)
+                code = 3
+        for n in nodes:
+            n.flush_outputs(5.0 if code == 0 else 0.5)
+    finally:
+        for n in nodes:
+            executor.remove_node(n)
+            n.destroy_node()
+        rclpy.try_shutdown()
+    return 130 if stop and code == 0 else code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,40 @@
+"""A plant snapshot: every component's state and the last block's outputs, so that another transport
+(the ROS node graph) continues a run from exactly where the in-process plant stands.
+
+The snapshot is a pickle of sim_core objects only (plain dataclasses and numpy arrays); it is written by
+the launcher and read by each node, both from this repository's code, never from elsewhere.
+"""
+from __future__ import annotations
+
+import pickle
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass
+class PlantSnapshot:
+    components: object      # sim_core.run.plant.PlantComponents
+    prev: object            # sim_core.run.plant.BlockOutputs of block k - 1 (the next block's inputs)
+    next_block: int         # k, the index of the next block
+    block_deg: int          # K
+    meta: dict              # scenario name, config hash, what was done before the snapshot
+
+
+def take(plant, meta: dict | None = None) -> PlantSnapshot:
+    return PlantSnapshot(plant.c, plant.prev, plant.k, plant.K, dict(meta or {}))
+
+
+def save(snapshot: PlantSnapshot, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_bytes(pickle.dumps(snapshot, protocol=pickle.HIGHEST_PROTOCOL))
+    tmp.replace(path)
+    return path
+
+
+def load(path: str | Path) -> PlantSnapshot:
+    snap = pickle.loads(Path(path).read_bytes())
+    if not isinstance(snap, PlantSnapshot):
+        raise ValueError(f"snapshot = {str(path)!r}: not a plant snapshot")
+    return snap

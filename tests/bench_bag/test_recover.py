@@ -1,0 +1,143 @@
+"""A bag whose writer died: ``recover`` keeps every message of every flushed chunk and rewrites
+``metadata.yaml``; with a real recorder process killed by SIGKILL nothing older than 1 s is lost."""
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import rclpy
+import yaml
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+
+import recorder_process as rp
+from bag_samples import RUN_METADATA, messages, topic_of
+from bench_wire import messages as msg_defs
+from bench_bag.reader import BagReader
+from bench_bag.recover import recover
+from bench_bag.writer import BagWriter
+
+
+def _crash_copy(src_writer: BagWriter, dst, keep_bytes=None):
+    """What a killed writer leaves on disk: the file as it is now (optionally cut short), no metadata.yaml."""
+    dst.mkdir(parents=True)
+    data = src_writer.path.read_bytes()
+    (dst / f"{dst.name}_0.mcap").write_bytes(data if keep_bytes is None else data[:keep_bytes])
+
+
+def _content(bag):
+    with BagReader(bag) as r:
+        return [(t, bytes(d), lt) for t, d, lt, _ in r.messages()]
+
+
+@pytest.mark.parametrize("cut", [None, -1, -100, "mid-chunk"])
+def test_recover_keeps_every_flushed_message(tmp_path, cut):
+    items = messages(per_topic=6, seed=3)
+    w = BagWriter(tmp_path / "live", run_metadata=RUN_METADATA, flush_period_s=None)
+    for name in msg_defs.message_names():
+        w.add_topic(topic_of(name), name, [], msg_defs.generated_type_hash(name))
+    flushed = len(items) * 2 // 3
+    for j, (topic, _n, _m, data, t) in enumerate(items):
+        w.write(topic, data, t)
+        if j + 1 == flushed // 2 or j + 1 == flushed:
+            w.flush()
+    size_at_flush = w.path.stat().st_size
+    if cut == "mid-chunk":  # the writer died while writing its next chunk
+        w.flush()
+        keep = size_at_flush + (w.path.stat().st_size - size_at_flush) // 2
+    else:
+        keep = None if cut is None else w.path.stat().st_size + cut
+    bag = tmp_path / "crashed"
+    _crash_copy(w, bag, keep)
+    w.close()
+
+    report = recover(bag)
+    assert not report["complete"] and report["damaged_copy"]
+    got = _content(bag)
+    assert got == [(topic, data, t) for topic, _n, _m, data, t in items[:flushed]]
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["message_count"] == flushed and info["custom_data"] == RUN_METADATA
+    assert {e["topic_metadata"]["name"] for e in info["topics_with_message_count"]} == \
+        {topic_of(n) for n in msg_defs.message_names()}
+    # idempotent: recovering again changes nothing
+    before = (bag / f"{bag.name}_0.mcap").read_bytes()
+    again = recover(bag)
+    assert again["complete"] and not again["damaged_copy"]
+    assert (bag / f"{bag.name}_0.mcap").read_bytes() == before
+
+
+def test_recover_of_a_complete_bag_keeps_it_byte_identical(tmp_path):
+    from bag_samples import write_bag
+
+    write_bag(tmp_path / "ok", messages(per_topic=2))
+    before = (tmp_path / "ok" / "ok_0.mcap").read_bytes()
+    meta = (tmp_path / "ok" / "metadata.yaml").read_text()
+    (tmp_path / "ok" / "metadata.yaml").unlink()
+    assert recover(tmp_path / "ok")["complete"]
+    assert (tmp_path / "ok" / "ok_0.mcap").read_bytes() == before
+    assert (tmp_path / "ok" / "metadata.yaml").read_text() == meta
+
+
+def test_recover_cli(tmp_path):
+    w = BagWriter(tmp_path / "x" / "cli")
+    w.add_topic("/a", "bench_msgs/msg/BlockHeader", [], "")
+    w.write("/a", bytes(24), 5)
+    w.flush()
+    shutil.copytree(tmp_path / "x" / "cli", tmp_path / "cli")
+    w.close()
+    out = subprocess.run([sys.executable, "-m", "bench", "recover", str(tmp_path / "cli")], cwd=rp.REPO,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "1 messages on 1 topics" in out.stdout and "damaged" in out.stdout
+    info = subprocess.run([sys.executable, "-m", "bench", "bag-info", str(tmp_path / "cli")], cwd=rp.REPO,
+                          capture_output=True, text=True, timeout=120)
+    assert info.returncode == 0 and "Messages:          1" in info.stdout, info.stdout + info.stderr
+    bad = subprocess.run([sys.executable, "-m", "bench", "recover", str(tmp_path / "nope")], cwd=rp.REPO,
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "not found" in bad.stderr
+
+
+@pytest.mark.ros
+def test_kill_9_of_the_recorder_then_recover_loses_at_most_the_last_second(tmp_path):
+    rclpy.init()
+    node = Node("recover_test_publisher")
+    cls = msg_defs.rclpy_class("bench_msgs/msg/ShaftState")
+    pub = node.create_publisher(cls, "/kill_test/shaft", QoSProfile(depth=1000))
+    bag = tmp_path / "killed"
+    proc = rp.start(bag, "--topics", "/kill_test/shaft")
+    sent = []  # (index, monotonic time of publish)
+    try:
+        assert rp.wait_subscribed([pub])
+        start = time.monotonic()
+        k = 0
+        while time.monotonic() - start < 4.0:
+            m = cls()
+            m.header.block_index = k
+            m.time_s = [float(k)] * 8
+            pub.publish(m)
+            sent.append((k, time.monotonic()))
+            k += 1
+            time.sleep(0.005)
+        os.kill(proc.pid, signal.SIGKILL)
+        t_kill = time.monotonic()
+        proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        node.destroy_node()
+        rclpy.shutdown()
+    assert not (bag / "metadata.yaml").exists()
+    report = recover(bag)
+    assert not report["complete"]
+    store = msg_defs.rosbags_typestore()
+    with BagReader(bag) as reader:
+        got = [store.deserialize_cdr(bytes(d), "bench_msgs/msg/ShaftState").header.block_index
+               for _t, d, _l, _p in reader.messages()]
+    assert got == list(range(len(got))), "recovered messages must be a gap-free prefix"
+    must_have = [i for i, t in sent if t <= t_kill - 1.0]
+    assert must_have and len(got) > must_have[-1], (len(got), must_have[-1], len(sent))
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["message_count"] == len(got)

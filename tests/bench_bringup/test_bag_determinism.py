@@ -1,0 +1,90 @@
+"""The house rule on the node graph: the same config gives the same bag, bit for bit. `bench up` twice
+(every node its own process, the recorder under sim time, the load ramp commanded through the action with
+its start time) gives two byte-identical .mcap files and metadata.yaml files (docs/bags.md, "Times and
+determinism")."""
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIO = str(ROOT / "config" / "scenarios" / "load_ramp.yaml")
+
+
+def _record(out: Path) -> Path:
+    proc = subprocess.run([sys.executable, "-m", "bench", "up", SCENARIO, "--cycles", "3", "--set", "block_deg=10",
+                           "--set", "ramp_start_cycle=1", "--set", "ramp_time_s=0.1", "--out", str(out), "-q"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "LoadRamp: ramp complete" in proc.stderr, proc.stderr[-3000:]
+    return out / f"{out.name}_0.mcap"
+
+
+def _messages(path: Path):
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        for _schema, channel, message in reader.iter_messages(log_time_order=False):  # file order
+            yield channel.topic, message.log_time, message.publish_time, bytes(message.data)
+
+
+def first_difference(a: Path, b: Path) -> str:
+    """The first message in which two bags differ (file order): topic, index, log time; else the summary."""
+    from mcap.reader import make_reader
+
+    per_topic: dict[str, int] = {}
+    count = 0
+    for count, (x, y) in enumerate(zip(_messages(a), _messages(b))):
+        if x != y:
+            n = per_topic.get(x[0], 0)
+            other = ("the same topic and times, other bytes" if x[:3] == y[:3]
+                     else f"{y[0]} at log time {y[1]} ns (publish time {y[2]} ns)")
+            return (f"message {count} of the file (#{n} on {x[0]}, log time {x[1]} ns) differs; "
+                    f"the second bag has {other}")
+        per_topic[x[0]] = per_topic.get(x[0], 0) + 1
+    sizes = [sum(1 for _ in _messages(p)) for p in (a, b)]
+    if sizes[0] != sizes[1]:
+        return f"the bags hold {sizes[0]} and {sizes[1]} messages (equal up to message {count})"
+    with open(a, "rb") as fa, open(b, "rb") as fb:
+        ra, rb = make_reader(fa), make_reader(fb)
+        channels = [[(c.topic, c.metadata) for c in r.get_summary().channels.values()] for r in (ra, rb)]
+        if channels[0] != channels[1]:
+            return f"the messages are equal, the channels differ: {channels[0]} / {channels[1]}"
+        meta = [[(m.name, m.metadata) for m in r.iter_metadata()] for r in (ra, rb)]
+        if meta[0] != meta[1]:
+            return f"the messages are equal, the metadata records differ: {meta[0]} / {meta[1]}"
+    return "the messages, channels and metadata are equal: the layout differs"
+
+
+def test_the_same_config_records_the_same_bag_bit_for_bit(tmp_path):
+    a = _record(tmp_path / "1" / "bag")
+    b = _record(tmp_path / "2" / "bag")
+    assert a.read_bytes() == b.read_bytes(), first_difference(a, b)
+    assert (a.parent / "metadata.yaml").read_text() == (b.parent / "metadata.yaml").read_text()
+    from bench_bag.reader import BagReader
+
+    with BagReader(a.parent) as reader:
+        (run,) = reader.metadata("bench_run")
+        assert run["log_time_clock"] == "sim"
+        assert reader.summary.statistics.message_count > 3 * 72 * 15  # 3 cycles of the whole graph
+    from mcap_ros2.reader import read_ros2_messages
+
+    status = [m.ros_msg for m in read_ros2_messages(str(a), topics=["/bench/status"])]
+    assert "RAMPING" in {s.state for s in status}, [s.state for s in status]  # the ramp ran inside the recording
+    # /bench/status: the first and last block, every cycle boundary (72 blocks at K = 10) and each change of
+    # state or target, nothing else (config/nodes.yaml status_period_deg: 720)
+    def key(s):
+        return s.state, None if math.isnan(s.target_load_pct) else s.target_load_pct
+
+    blocks = [int(s.block_index) for s in status]
+    changes = {int(s.block_index) for prev, s in zip(status, status[1:]) if key(s) != key(prev)}
+    assert changes and set(blocks) == {0, 72, 144, 216} | changes, (blocks, changes)
+    # /clock: every clock_period_s (0.005 s) of sim time, plus the last block
+    clock = [m.ros_msg.clock.sec + 1e-9 * m.ros_msg.clock.nanosec for m in read_ros2_messages(str(a), topics=["/clock"])]
+    gaps = np.diff(clock[:-1])
+    assert len(clock) > 50 and gaps.min() >= 0.005 and gaps.max() < 0.005 + 0.0015, (len(clock), gaps.min(), gaps.max())

@@ -1,0 +1,274 @@
+"""The virtual bench end to end: `bench up` (every node its own process, the LoadRamp action, recorder,
+analyser, daq) -> a bag that independent readers open; replay through a fresh analyser; bad commands."""
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from bench_wire import messages as msg_defs
+
+from bench_wire import topics
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIO = str(ROOT / "config" / "scenarios" / "load_ramp.yaml")
+
+
+def bench(*args, timeout=900, **kw):
+    return subprocess.run([sys.executable, "-m", "bench", *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=timeout, **kw)
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "ramp_bag"
+    proc = bench("up", SCENARIO, "--set", "transient_cycles=3", "--out", str(out), "-q")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "LoadRamp: ramp complete" in proc.stderr
+    return out, proc
+
+
+def test_bag_opens_with_rosbags_and_mcap_with_counts_of_metadata(bag):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.highlevel import AnyReader
+
+    path, _ = bag
+    meta = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    expected = {t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]}
+    for topic in (topics.SHAFT, topics.AIRPATH, topics.PUMP, *topics.CYLINDERS, topics.DAQ_CYCLE,
+                  topics.ANALYSER_RATES, topics.ANALYSER_CYCLE, topics.CLOCK):
+        assert expected.get(topic, 0) > 0, topic
+    counts = {}
+    with AnyReader([path], default_typestore=msg_defs.rosbags_typestore()) as reader:
+        for conn, _, raw in reader.messages():
+            reader.deserialize(raw, conn.msgtype)
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    assert counts == {t: n for t, n in expected.items() if n}
+    mcap_counts = {}
+    with open(path / meta["relative_file_paths"][0], "rb") as f:
+        for _, channel, _, decoded in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+            mcap_counts[channel.topic] = mcap_counts.get(channel.topic, 0) + 1
+            assert decoded is not None
+    assert mcap_counts == counts
+    assert sum(counts.values()) == meta["message_count"]
+
+
+def test_graph_blocks_are_contiguous_and_ramp_moves_the_engine(bag):
+    from bench_bringup.report import read_topics
+
+    path, _ = bag
+    data = read_topics(path, [topics.SHAFT, topics.DAQ_CYCLE, *topics.CYLINDERS])
+    for topic in (topics.SHAFT, *topics.CYLINDERS):
+        assert [m.header.block_index for m in data[topic]] == list(range(len(data[topic]))), topic
+    cycles = data[topics.DAQ_CYCLE]
+    assert cycles[-1].load_pct > cycles[0].load_pct + 30.0     # the brake took up load
+    assert cycles[-1].speed_rpm < cycles[0].speed_rpm          # and the engine slowed under it
+
+
+def _raw(path, wanted):
+    from rosbags.highlevel import AnyReader
+
+    out = {}
+    with AnyReader([path], default_typestore=msg_defs.rosbags_typestore()) as reader:
+        conns = [c for c in reader.connections if c.topic in wanted]
+        for conn, _, raw in reader.messages(connections=conns):
+            out.setdefault(conn.topic, []).append(bytes(raw))
+    return out
+
+
+def test_replay_through_a_fresh_analyser_reproduces_the_recorded_availability(bag):
+    import rclpy
+    from bench_msgs.msg import AvailabilityCycle, AvailabilityRates
+    from rclpy.node import Node
+
+    from bench_nodes.lockstep import LOCKSTEP_QOS
+
+    path, _ = bag
+    want = _raw(path, [topics.ANALYSER_RATES, topics.ANALYSER_CYCLE])
+    rclpy.init()
+    node = Node("replay_test_listener")
+    got = {topics.ANALYSER_RATES: [], topics.ANALYSER_CYCLE: []}
+    for topic, cls in ((topics.ANALYSER_RATES, AvailabilityRates), (topics.ANALYSER_CYCLE, AvailabilityCycle)):
+        node.create_subscription(cls, topic, lambda raw, t=topic: got[t].append(bytes(raw)), LOCKSTEP_QOS, raw=True)
+    an = subprocess.Popen([sys.executable, "-m", "bench_nodes.analyser", "--ros-args", "-p",
+                           f"expected_subscribers:=['{topics.ANALYSER_RATES}=1','{topics.ANALYSER_CYCLE}=1']"],
+                          cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        # the player waits for the analyser's subscriptions, then replays only the cylinder topics
+        play = subprocess.Popen([sys.executable, "-m", "bench", "replay", str(path), "--rate", "0",
+                                 "--wait-for-subscribers", "60", "--topics", *topics.CYLINDERS], cwd=ROOT,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 300
+        done = lambda: all(len(got[t]) >= len(want[t]) for t in want)  # noqa: E731
+        while not done() and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        _, perr = play.communicate(timeout=120)
+        assert play.returncode == 0, perr[-2000:]
+    finally:
+        an.send_signal(signal.SIGINT)
+        an.wait(timeout=120)
+        node.destroy_node()
+        rclpy.shutdown()
+    for topic in want:
+        assert len(got[topic]) == len(want[topic]), topic
+        assert sorted(got[topic]) == sorted(want[topic]), topic   # cylinders interleave freely; bytes exact
+
+
+def _up_in_background(tmp_path, *extra):
+    bag_dir = tmp_path / "bag"
+    proc = subprocess.Popen([sys.executable, "-m", "bench", "up", SCENARIO, "--no-ramp", "--out", str(bag_dir),
+                             "-q", *extra], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return proc, bag_dir
+
+
+def _wait_for_status(node, timeout_s=120.0, min_block=1):
+    import rclpy
+    from bench_msgs.msg import BenchStatus
+
+    from bench_nodes.dyno import LATCHED
+
+    seen = []
+    sub = node.create_subscription(BenchStatus, topics.STATUS, seen.append, LATCHED)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and not (seen and seen[-1].block_index >= min_block):
+        rclpy.spin_once(node, timeout_sec=0.1)
+    node.destroy_subscription(sub)
+    return seen[-1] if seen else None
+
+
+def _running_bench(tmp_path):
+    """`bench up` (recording, no ramp, long) in the background, once it has done 40 blocks."""
+    import rclpy
+    from rclpy.node import Node
+
+    proc, bag_dir = _up_in_background(tmp_path, "--cycles", "400")
+    rclpy.init()
+    node = Node("bench_test_watcher")
+    try:
+        assert _wait_for_status(node, min_block=40) is not None, "bench did not come up"
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+    return proc, bag_dir
+
+
+def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
+    import rclpy
+    from bench_msgs.action import LoadRamp
+    from bench_msgs.msg import BrakeState
+    from bench_msgs.srv import Hold, Stop
+    from rclpy.action import ActionClient
+    from rclpy.node import Node
+
+    from bench_nodes.lockstep import LOCKSTEP_QOS
+
+    proc, _ = _up_in_background(tmp_path, "--cycles", "400", "--no-record")
+    rclpy.init()
+    node = Node("bad_commands_test")
+    try:
+        assert _wait_for_status(node) is not None, "bench did not come up"
+        levers = []
+        node.create_subscription(BrakeState, topics.BRAKE, lambda m: levers.extend(m.brake_lever), LOCKSTEP_QOS)
+        client = ActionClient(node, LoadRamp, topics.LOAD_RAMP)
+        assert client.wait_for_server(timeout_sec=30)
+        for target, duration, start, ref, field in [
+                (-5.0, 0.2, 0.0, 0.0, "target_load_pct"), (120.0, 0.2, 0.0, 0.0, "target_load_pct"),
+                (math.nan, 0.2, 0.0, 0.0, "target_load_pct"), (75.0, 0.0, 0.0, 0.0, "duration_s"),
+                (75.0, -1.0, 0.0, 0.0, "duration_s"), (75.0, math.nan, 0.0, 0.0, "duration_s"),
+                (75.0, 0.2, -1.0, 0.0, "start_time_s"), (75.0, 0.2, math.nan, 0.0, "start_time_s"),
+                (75.0, 0.2, 0.0, -1.0, "reference_speed_rpm"), (75.0, 0.2, 0.0, math.nan, "reference_speed_rpm"),
+                (100.0, 0.2, 0.0, 300.0, "target_load_pct")]:  # beyond the brake at 300 rpm
+            fut = client.send_goal_async(LoadRamp.Goal(target_load_pct=target, duration_s=duration,
+                                                       start_time_s=start, reference_speed_rpm=ref))
+            rclpy.spin_until_future_complete(node, fut, timeout_sec=30)
+            res_fut = fut.result().get_result_async()
+            rclpy.spin_until_future_complete(node, res_fut, timeout_sec=30)
+            res = res_fut.result().result
+            assert not res.success and field in res.message, (target, duration, start, ref, res.message)
+        t_end = time.monotonic() + 2.0
+        while time.monotonic() < t_end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        assert levers and len(set(levers)) == 1, "a refused command moved the brake lever"
+        # a ramp armed for later, then /dyno/hold: the goal ends (not succeeded) and the lever stays
+        fut = client.send_goal_async(LoadRamp.Goal(target_load_pct=60.0, duration_s=0.1, start_time_s=1.0e4))
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=30)
+        assert fut.result().accepted
+        res_fut = fut.result().get_result_async()
+        hold = node.create_client(Hold, topics.HOLD)
+        assert hold.wait_for_service(timeout_sec=10)
+        hold_fut = hold.call_async(Hold.Request())
+        rclpy.spin_until_future_complete(node, hold_fut, timeout_sec=10)
+        assert hold_fut.result().success
+        rclpy.spin_until_future_complete(node, res_fut, timeout_sec=30)
+        res = res_fut.result().result
+        assert not res.success and "hold" in res.message, res.message
+        assert len(set(levers)) == 1, "the held ramp moved the brake lever"
+        stop = node.create_client(Stop, topics.STOP)
+        assert stop.wait_for_service(timeout_sec=10)
+        fut = stop.call_async(Stop.Request(reason="test done"))
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+        assert fut.result().success
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+        try:
+            proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=30)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+def test_kill_of_a_physics_node_stops_the_others_naming_it(tmp_path):
+    proc, bag_dir = _running_bench(tmp_path)
+    run_dir = bag_dir.with_name(bag_dir.name + "_run")
+    pid = int(subprocess.run(["pgrep", "-f", f"__node:=cylinder_3 .*{run_dir}"], capture_output=True,
+                             text=True).stdout.split()[0])
+    os.kill(pid, signal.SIGKILL)
+    t_kill = time.time()
+    _, err = proc.communicate(timeout=120)
+    partners = ["dyno", "turbocharger"]
+    for name in partners:
+        log = (run_dir / f"{name}.log").read_text()
+        assert "cylinder_3" in log and ("timeout" in log or "lost its publisher" in log), (name, log[-1500:])
+        # the ROS log line carries the wall time of the error report: within 5 s of the kill
+        stamp = float(re.search(r"\[ERROR\] \[(\d+\.\d+)\]", log).group(1))
+        assert stamp - t_kill < 5.0, f"{name} noticed after {stamp - t_kill:.1f} s"
+    assert proc.returncode != 0
+    assert "cylinder_3" in err
+    # every block recorded before the fault is in the bag, contiguous from the initial state
+    rec = bench("recover", str(bag_dir))
+    assert rec.returncode == 0, rec.stderr
+    from bench_bringup.report import read_topics
+
+    data = read_topics(bag_dir, [topics.SHAFT, topics.CYLINDERS[2], topics.CYLINDERS[0]])
+    for topic, msgs in data.items():
+        assert [m.header.block_index for m in msgs] == list(range(len(msgs))), topic
+    # the survivors could advance at most one block past the dead cylinder's last one
+    assert len(data[topics.SHAFT]) - len(data[topics.CYLINDERS[2]]) <= 1
+
+
+def test_ctrl_c_stops_every_node_cleanly_and_closes_the_bag(tmp_path):
+    proc, bag_dir = _running_bench(tmp_path)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err[-2000:]
+    assert "interrupted" in err
+    run_dir = bag_dir.with_name(bag_dir.name + "_run")
+    left = subprocess.run(["pgrep", "-f", str(run_dir)], capture_output=True, text=True).stdout.split()
+    assert not left, f"processes left running: {left}"
+    meta = yaml.safe_load((bag_dir / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["message_count"] > 0
+    from bench_bringup.report import read_topics
+
+    shaft = read_topics(bag_dir, [topics.SHAFT])[topics.SHAFT]
+    assert [m.header.block_index for m in shaft] == list(range(len(shaft)))

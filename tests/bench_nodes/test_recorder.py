@@ -1,0 +1,108 @@
+"""The recorder node in its own process records bench_msgs topics published by this process: the
+bag holds exactly the bytes that crossed DDS, with the publishers' QoS and type hashes."""
+import signal
+
+import pytest
+import yaml
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+import recorder_process as rp
+from bag_samples import messages
+from bench_wire import messages as msg_defs
+from bench_bag.reader import BagReader
+
+pytestmark = pytest.mark.ros
+
+
+def test_recorded_bytes_equal_the_published_ones(node, tmp_path):
+    items = messages(per_topic=3, seed=21)
+    topic_type = {topic: name for topic, name, *_ in items}
+    lock_step = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    pubs = {t: node.create_publisher(msg_defs.rclpy_class(n), t, latched if n.endswith("BenchStatus") else lock_step)
+            for t, n in topic_type.items()}
+    status_topic = next(t for t, n in topic_type.items() if n.endswith("BenchStatus"))
+    status = [i for i in items if i[0] == status_topic]
+    pubs[status_topic].publish(status[-1][2])  # latched before the recorder exists: it must still get it
+    expected = {t: [i[3] for i in items if i[0] == t and t != status_topic] for t in topic_type}
+    expected[status_topic] = [status[-1][3]]
+
+    bag = tmp_path / "rec"
+    proc = rp.start(bag, "--topics", *sorted(topic_type), "--meta", "scenario=recorder-test")
+    try:
+        assert rp.wait_subscribed(pubs.values()), "the recorder did not subscribe"
+        for topic, name, msg, data, _t in items:
+            if topic != status_topic:
+                pubs[topic].publish(msg)
+        total = sum(len(v) for v in expected.values())
+        assert rp.wait_until(lambda: rp.live_message_count(bag) >= total, 60.0), rp.live_message_count(bag)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    assert out.count("\n") == 1 and out.startswith("recorder:"), out
+
+    with BagReader(bag) as reader:
+        got = {}
+        for topic, data, log_ns, pub_ns in reader.messages():
+            got.setdefault(topic, []).append(bytes(data))
+            assert pub_ns == log_ns
+        assert got == expected
+        for topic, info in reader.topics.items():
+            assert info.type == topic_type[topic]
+            assert info.type_hash == msg_defs.generated_type_hash(info.type)
+            (qos,) = info.offered_qos_profiles
+            assert qos["reliability"] == "reliable"
+            assert qos["durability"] == ("transient_local" if topic == status_topic else "volatile")
+        (run,) = reader.metadata("bench_run")
+        assert run["scenario"] == "recorder-test" and run["git_revision"]  # filled in from the checkout
+        assert run["log_time_clock"] == "wall"  # system time at arrival: marked as run-dependent
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["message_count"] == sum(len(v) for v in expected.values())
+    assert {e["topic_metadata"]["name"]: e["message_count"] for e in info["topics_with_message_count"]} == \
+        {t: len(v) for t, v in expected.items()}
+
+
+def test_recorder_records_every_discovered_topic_with_sim_time(node, tmp_path):
+    """Without a topic list it subscribes to topics appearing later; under use_sim_time the log time
+    of a stamped type is its own stamp, of any other type the /clock time at arrival."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rosgraph_msgs.msg import Clock
+
+    bag = tmp_path / "all"
+    proc = rp.start(bag, "--use-sim-time", "--exclude", "^/rosout$", "--exclude", "^/parameter_events$")
+    try:
+        clock = node.create_publisher(Clock, "/clock", 10)
+        shaft_cls = msg_defs.rclpy_class("bench_msgs/msg/ShaftState")
+        assert rp.wait_subscribed([clock])
+        late = node.create_publisher(shaft_cls, "/late/shaft", QoSProfile(depth=1000))
+        diag = node.create_publisher(DiagnosticArray, "/late/diag", QoSProfile(depth=1000))
+        assert rp.wait_subscribed([late, diag])
+        for k in range(1, 6):
+            c = Clock()
+            c.clock.sec = 100 + k
+            clock.publish(c)
+            assert rp.wait_until(lambda: rp.live_message_count(bag) >= 3 * k - 2, 30.0)
+            m = shaft_cls()
+            m.header.block_index = k
+            m.header.stamp.sec, m.header.stamp.nanosec = 50 + k, 7
+            late.publish(m)
+            d = DiagnosticArray()
+            d.header.stamp.sec = 7000 + k  # a std_msgs/Header stamp is not a sim stamp: ignored
+            diag.publish(d)
+            assert rp.wait_until(lambda: rp.live_message_count(bag) >= 3 * k, 30.0)
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    with BagReader(bag) as reader:
+        assert set(reader.topics) == {"/clock", "/late/shaft", "/late/diag"}
+        times = {}
+        for topic, _data, t, pub in reader.messages():
+            times.setdefault(topic, []).append(t)
+            assert pub == t
+        (run,) = reader.metadata("bench_run")
+    assert times["/clock"] == [(100 + k) * 10**9 for k in range(1, 6)]
+    assert times["/late/shaft"] == [(50 + k) * 10**9 + 7 for k in range(1, 6)]
+    assert times["/late/diag"] == [(100 + k) * 10**9 for k in range(1, 6)]
+    assert run["log_time_clock"] == "sim"

@@ -1,0 +1,48 @@
+"""A test-side node that records every lock-step topic of the graph in its own thread: it stores the raw
+bytes (so it keeps up with the graph) and deserializes them when the test reads ``msgs``."""
+import threading
+
+import rclpy
+from bench_msgs.msg import AirPathState, AvailabilityRates, BrakeState, CylinderState, PumpState, ShaftState
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+
+from bench_wire import topics
+from bench_nodes.lockstep import LOCKSTEP_QOS, make_executor
+
+TYPES = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.AIRPATH: AirPathState,
+         topics.PUMP: PumpState, **{t: CylinderState for t in topics.CYLINDERS},
+         topics.ANALYSER_RATES: AvailabilityRates}
+
+
+class GraphObserver:
+    def __init__(self):
+        self.node = Node("graph_observer")
+        self.raw = {t: [] for t in TYPES}
+        for topic, cls in TYPES.items():
+            self.node.create_subscription(cls, topic, lambda m, t=topic: self.raw[t].append(m), LOCKSTEP_QOS,
+                                          raw=True)
+        self.executor = make_executor("single")
+        self.executor.add_node(self.node)
+        self._stop = threading.Event()
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+
+    # one subscriber on each lock-step topic, for launch_graph(observers=...)
+    observers = {t: 1 for t in TYPES if t not in (topics.BRAKE, topics.ANALYSER_RATES)}
+
+    @property
+    def msgs(self) -> dict:
+        return {t: [deserialize_message(r, TYPES[t]) for r in raws] for t, raws in self.raw.items()}
+
+    def _spin(self):
+        while not self._stop.is_set():
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def __enter__(self):
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self.thread.join()
+        self.node.destroy_node()

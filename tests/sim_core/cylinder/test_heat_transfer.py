@@ -1,0 +1,28 @@
+"""sim_core.cylinder.heat_transfer: Annand coefficient and surface heat rates."""
+import pytest
+
+from sim_core.cylinder.heat_transfer import annand_coefficient, annand_coefficient_reference, surface_heat_rate
+
+
+@pytest.mark.parametrize("rho,t,cp,sp,d,a,b", [(20.0, 1800.0, 1300.0, 7.0, 0.14, 0.4, 0.7),
+                                              (1.5, 350.0, 1010.0, 9.0, 0.0436, 0.6, 0.7),
+                                              (60.0, 2600.0, 1400.0, 5.0, 0.14, 0.5, 0.8)])
+def test_closed_form_equals_reference(rho, t, cp, sp, d, a, b):
+    assert annand_coefficient(rho, t, cp, sp, d, a, b) == pytest.approx(
+        annand_coefficient_reference(rho, t, cp, sp, d, a, b), rel=1e-12)
+
+
+def test_coefficient_magnitude_and_trends():
+    # typical diesel combustion conditions give O(1e3) W/m2K
+    h = annand_coefficient(30.0, 1800.0, 1300.0, 8.0, 0.14, 0.4, 0.7)
+    assert 500.0 < h < 5000.0
+    assert annand_coefficient(60.0, 1800.0, 1300.0, 8.0, 0.14, 0.4, 0.7) > h     # denser gas
+    assert annand_coefficient(30.0, 1800.0, 1300.0, 8.0, 0.0436, 0.4, 0.7) > h   # smaller chamber
+    assert annand_coefficient(0.0, 1800.0, 1300.0, 8.0, 0.14, 0.4, 0.7) == 0.0
+
+
+def test_surface_heat_rate():
+    assert surface_heat_rate(1000.0, 0.0, 1500.0, 0.01, 500.0) == pytest.approx(1000.0 * 0.01 * 1000.0)
+    assert surface_heat_rate(1000.0, 3.3e-8, 1500.0, 0.01, 500.0) == pytest.approx(
+        0.01 * (1000.0 * 1000.0 + 3.3e-8 * (1500.0 ** 4 - 500.0 ** 4)))
+    assert surface_heat_rate(1000.0, 3.3e-8, 400.0, 0.01, 500.0) < 0.0   # cold gas gains heat

@@ -1,0 +1,142 @@
+import math
+
+import numpy as np
+import pytest
+
+from sim_core.drivetrain.dyno import Dyno, DynoParams, LeverRamp, StallError
+from sim_core.records import BlockWindow
+
+from component_params import section
+
+DP = section("dyno", DynoParams)
+RPM = math.pi / 30.0
+DTH = math.pi / 180.0
+
+
+def run(d, te, tf, n, K=1, start=0):
+    outs = []
+    for k in range(n // K):
+        outs.append(d.advance(BlockWindow(k, start + k * K, K), np.full(K, te), np.full(K, tf)))
+    return {f: np.concatenate([getattr(o, f) for o in outs]) for f in outs[0].arrays()}
+
+
+@pytest.mark.parametrize("K", [1, 10, 720])
+def test_constant_net_torque_gives_the_analytic_speed_change(K):
+    d = Dyno(DP, 1000 * RPM, lever=0.0)
+    T = 300.0
+    out = run(d, 500.0, 200.0, 720, K)
+    w0 = 1000 * RPM
+    w = np.sqrt(w0 ** 2 + 2 * T * DTH * np.arange(1, 721) / DP.inertia_kg_m2)
+    assert np.allclose(out["speed_rad_s"], w, rtol=1e-13)
+    alpha = T / DP.inertia_kg_m2
+    assert np.allclose(out["time_s"], (w - w0) / alpha, rtol=1e-10)
+    assert np.all(out["load_torque_nm"] == 0.0)
+    assert np.array_equal(out["crank_angle_deg"], np.arange(1.0, 721.0))
+
+
+def test_load_torque_is_k_omega_squared_and_tends_to_the_balance():
+    d = Dyno(DP, 1200 * RPM, lever=0.6)
+    k = d.load_coefficient(0.6)
+    T = 1400.0
+    out = run(d, T + 150.0, 150.0, 7200, K=60)
+    u0 = (1200 * RPM) ** 2
+    th = DTH * np.arange(1, 7201)
+    u = T / k + (u0 - T / k) * np.exp(-2 * k * th / DP.inertia_kg_m2)   # exact solution in theta
+    assert np.allclose(out["speed_rad_s"] ** 2, u, rtol=1e-12)
+    # mean load torque over a degree lies between k w^2 at the degree's ends
+    w = out["speed_rad_s"]
+    w_prev = np.concatenate([[1200 * RPM], w[:-1]])
+    lo, hi = np.minimum(k * w ** 2, k * w_prev ** 2), np.maximum(k * w ** 2, k * w_prev ** 2)
+    assert np.all(out["load_torque_nm"] >= lo - 1e-9) and np.all(out["load_torque_nm"] <= hi + 1e-9)
+    assert np.all(out["load_coefficient_nm_s2"] == k)
+
+
+def test_brake_never_drives():
+    d = Dyno(DP, 1500 * RPM, lever=1.0)
+    out = run(d, 0.0, 0.0, 720)              # engine off: the brake only decelerates
+    assert np.all(np.diff(out["speed_rad_s"]) < 0) and np.all(out["load_torque_nm"] > 0)
+    d = Dyno(DP, 1500 * RPM, lever=0.0)
+    out = run(d, 0.0, 0.0, 720)              # no water: no torque at all
+    assert np.all(out["speed_rad_s"] == 1500 * RPM) and np.all(out["load_torque_nm"] == 0.0)
+
+
+def test_speed_hold_mode():
+    d = Dyno(DP, 1180 * RPM, lever=0.5)
+    d.hold_speed(1180 * RPM)
+    out = run(d, 3000.0, 100.0, 360)
+    assert np.all(out["speed_rad_s"] == 1180 * RPM)
+    assert np.allclose(out["time_s"], DTH * np.arange(1, 361) / (1180 * RPM), rtol=1e-12)
+    assert np.allclose(out["load_torque_nm"], d.load_coefficient(0.5) * (1180 * RPM) ** 2, rtol=1e-14)
+    d.hold_speed(None)
+    out = run(d, 3000.0, 100.0, 10, start=360)
+    assert out["speed_rad_s"][-1] > 1180 * RPM
+
+
+def test_lever_ramp_evaluated_at_each_degree_time():
+    d = Dyno(DP, 1180 * RPM, lever=0.2)
+    d.hold_speed(1180 * RPM)
+    d.set_lever_ramp(LeverRamp(start_time_s=0.01, duration_s=0.2, target=0.8))
+    out = run(d, 0.0, 0.0, 3600, K=36)
+    t_start = np.concatenate([[0.0], out["time_s"][:-1]])          # lever held over a degree from its start
+    expect = 0.2 + 0.6 * np.clip((t_start - 0.01) / 0.2, 0.0, 1.0)
+    assert np.allclose(out["brake_lever"], expect, rtol=0, atol=1e-14)
+    assert out["brake_lever"][0] == 0.2 and out["brake_lever"][-1] == 0.8
+    assert np.allclose(out["load_coefficient_nm_s2"], np.interp(expect, DP.lever_points,
+                                                                DP.load_coefficient_points_nm_s2))
+
+
+def test_load_percent_conversion():
+    d = Dyno(DP, 1250 * RPM)
+    w = 1250 * RPM
+    assert d.full_load_torque(w) == 1520.0
+    assert d.load_coefficient_for_load(1.0, w) == pytest.approx(0.0887, abs=5e-5)   # MODEL.md 1
+    for load, rpm in [(0.1, 1180.0), (0.75, 1180.0), (0.95, 1380.0), (1.0, 1000.0)]:
+        kl = d.load_coefficient_for_load(load, rpm * RPM)
+        assert d.load_fraction(kl, rpm * RPM) == pytest.approx(load, rel=1e-12)
+        lever = d.lever_for_load(load, rpm * RPM)
+        assert d.load_coefficient(lever) == pytest.approx(kl, rel=1e-12)
+    assert d.full_load_torque(1500 * RPM) == pytest.approx(236e3 / (1500 * RPM), rel=1e-4)
+    # the per-degree form (what the dyno node publishes) is the scalar one, sample by sample
+    k, w = np.linspace(0.0, 0.12, 7), np.linspace(900.0, 1600.0, 7) * RPM
+    assert d.load_pct(k, w).tolist() == [100.0 * d.load_fraction(a, b) for a, b in zip(k, w)]
+
+
+def test_input_validation_names_the_field():
+    d = Dyno(DP, 1200 * RPM)
+    w = BlockWindow(0, 0, 2)
+    with pytest.raises(ValueError, match="engine_torque_nm"):
+        d.advance(w, np.array([1.0, np.nan]), np.zeros(2))
+    with pytest.raises(ValueError, match="friction_torque_nm"):
+        d.advance(w, np.zeros(2), np.array([-5.0, 0.0]))
+    with pytest.raises(ValueError, match="engine_torque_nm"):
+        d.advance(w, np.zeros(3), np.zeros(2))
+    with pytest.raises(ValueError, match="brake_lever"):
+        d.set_lever(-0.1)
+    with pytest.raises(ValueError, match="brake_lever"):
+        d.set_lever(float("nan"))
+    with pytest.raises(ValueError, match="target"):
+        LeverRamp(0.0, 0.2, 1.2)
+    with pytest.raises(ValueError, match="duration_s"):
+        LeverRamp(0.0, -0.2, 0.5)
+    with pytest.raises(ValueError, match="load_fraction"):
+        d.load_coefficient_for_load(-0.1, 100.0)
+    with pytest.raises(ValueError, match="speed_rad_s"):
+        Dyno(DP, 0.0)
+
+
+def test_stall_is_reported():
+    d = Dyno(DP, 50 * RPM, lever=1.0)
+    with pytest.raises(StallError, match="stalled"):
+        run(d, 0.0, 2000.0, 720)
+
+
+def test_deterministic():
+    outs = []
+    for _ in range(2):
+        d = Dyno(DP, 1180 * RPM, lever=0.3)
+        d.set_lever_ramp(LeverRamp(0.0, 0.2, 0.7))
+        rng = np.random.default_rng(3)
+        s = [d.advance(BlockWindow(k, k * 8, 8), 1200 + 400 * rng.standard_normal(8), np.full(8, 180.0)).speed_rad_s
+             for k in range(300)]
+        outs.append(np.concatenate(s))
+    assert np.array_equal(outs[0], outs[1])

@@ -1,0 +1,92 @@
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from sim_core.fuel_system.governor import Governor, GovernorParams
+
+from component_params import section
+
+GP = section("governor", GovernorParams)
+RPM = math.pi / 30.0
+
+
+def steady_rack(gov, speed, n_deg=6000):
+    """Rack after integrating Eq. 6 at constant speed from rest at the no-load rack."""
+    gov.set_state(GP.no_load_rack_mm, 0.0)
+    z, _ = gov.integrate(np.full(n_deg, speed))
+    return z[-1], z
+
+
+def test_lever_for_equilibrium_is_an_equilibrium():
+    gov = Governor(GP)
+    for rack, rpm in [(5.0, 1180.0), (9.0, 1250.0), (11.0, 1500.0), (3.0, 1400.0)]:
+        w = rpm * RPM
+        gov.set_lever(gov.lever_for_equilibrium(rack, w))
+        gov.set_state(rack, 0.0)
+        z, v = gov.integrate(np.full(720, w))
+        assert np.max(np.abs(z - rack)) < 1e-9 and np.max(np.abs(v)) < 1e-7
+
+
+def test_lever_for_unreachable_point_raises():
+    with pytest.raises(ValueError, match="lever"):
+        Governor(GP).lever_for_equilibrium(11.0, 2500 * RPM)
+
+
+@pytest.mark.parametrize("rated_rpm", [1000.0, 1250.0, 1500.0])
+def test_droop_6_to_10_percent_from_the_ode(rated_rpm):
+    """Set the lever so the rack just reaches the full-load stop at rated_rpm; find by simulation the speed
+    at which the steady rack is the no-load rack; droop = that speed / rated - 1."""
+    gov = Governor(GP)
+    w_fl = rated_rpm * RPM
+    gov.set_lever(gov.lever_for_equilibrium(GP.full_load_stop_mm, w_fl))
+    z_fl, _ = steady_rack(gov, w_fl)
+    assert z_fl == pytest.approx(GP.full_load_stop_mm, abs=1e-6)
+    w_nl = brentq(lambda w: steady_rack(gov, w)[0] - GP.no_load_rack_mm, w_fl, 1.5 * w_fl, xtol=1e-9)
+    droop = w_nl / w_fl - 1.0
+    assert 0.06 <= droop <= 0.10
+    assert droop == pytest.approx(gov.droop(), rel=1e-5)
+
+
+@pytest.mark.parametrize("rpm", [1000.0, 1180.0, 1500.0])
+def test_well_damped_and_settles_in_a_few_cycles(rpm):
+    gov = Governor(GP)
+    w = rpm * RPM
+    gov.set_lever(gov.lever_for_equilibrium(8.0, w))
+    gov.set_state(4.0, 0.0)                      # 4 mm step below the equilibrium
+    n = 3 * 720                                  # three engine cycles
+    z, _ = gov.integrate(np.full(n, w))
+    overshoot = (z.max() - 8.0) / 4.0
+    assert overshoot < 0.05                      # damping ratio >= ~0.7
+    assert abs(z[-1] - 8.0) < 0.02 * 4.0         # settled within 2 % in 3 cycles
+    wn, zeta = gov.natural_frequency(w)
+    assert 0.6 <= zeta <= 1.2
+
+
+def test_clamped_at_the_stops():
+    gov = Governor(GP, lever=1.0)
+    gov.set_state(10.0, 0.0)
+    z, v = gov.integrate(np.full(2000, 900 * RPM))
+    assert z.max() == GP.full_load_stop_mm and v[-1] == 0.0
+    gov.set_lever(0.0)
+    z, v = gov.integrate(np.full(4000, 1700 * RPM))
+    assert z.min() == GP.idle_stop_mm and z[-1] == GP.idle_stop_mm
+
+
+def test_rack_falls_with_speed_at_fixed_lever():
+    gov = Governor(GP, lever=0.6)
+    racks = [gov.equilibrium_rack(r * RPM) for r in (1000, 1100, 1200, 1300)]
+    assert all(a > b for a, b in zip(racks, racks[1:]))
+
+
+def test_bad_inputs_named():
+    gov = Governor(GP)
+    with pytest.raises(ValueError, match="speed lever"):
+        gov.set_lever(1.5)
+    with pytest.raises(ValueError, match="rack_mm"):
+        gov.set_state(float("nan"))
+    with pytest.raises(ValueError, match="rack_mm"):
+        gov.set_state(GP.full_load_stop_mm + 1.0)
+    with pytest.raises(ValueError, match="speed_rad_s"):
+        gov.integrate(np.array([100.0, -1.0]))

@@ -1,0 +1,102 @@
+"""Scenarios with the real plant: steady convergence, the load-ramp transient, the full-load curve."""
+import math
+
+import numpy as np
+import pytest
+
+from sim_core.config import CONFIG_DIR
+from sim_core.run.scenario_config import load_scenario
+from sim_core.run.scenarios import run_scenario
+
+STEADY = CONFIG_DIR / "scenarios" / "steady.yaml"
+RAMP = CONFIG_DIR / "scenarios" / "load_ramp.yaml"
+
+
+@pytest.fixture(scope="module")
+def nominal():
+    return run_scenario(load_scenario(STEADY))
+
+
+@pytest.fixture(scope="module")
+def ramp():
+    return run_scenario(load_scenario(RAMP))
+
+
+def test_steady_nominal_point_converges(nominal):
+    r = nominal
+    assert r.converged, r.notes
+    last = r.steady
+    assert last == r.plant.cycles[r.steady_cycles - 1]
+    t_fl = r.plant.c.dyno.full_load_torque(1180 * math.pi / 30)
+    assert last["torque_nm"] == pytest.approx(0.75 * t_fl, rel=2e-3)
+    assert last["speed_rpm"] == pytest.approx(1180, rel=1e-9)
+    for prev in r.plant.cycles[r.steady_cycles - 4:r.steady_cycles - 1]:     # the convergence window
+        for key in ("imep_bar", "boost_bar"):
+            assert abs(last[key] - prev[key]) < 1e-3 * abs(last[key])
+    # the free shaft + governor equilibrium was set for a transient start
+    eq = r.equilibrium
+    assert eq["load_coefficient_nm_s2"] == pytest.approx(last["torque_nm"] / (1180 * math.pi / 30) ** 2)
+    assert 0.0 <= eq["speed_lever"] <= 1.0
+
+
+def test_steady_start_is_an_equilibrium_of_the_free_shaft(nominal):
+    """Released from the steady state with nothing else changed, the shaft stays (within 0.5 %)."""
+    plant = nominal.plant
+    # the fixture's plant is at the end of its steady phase; keep running it free for 5 cycles
+    plant.c.dyno.hold_speed(None)
+    free = plant.run_cycles(5)
+    for c in free:
+        assert c["speed_rpm"] == pytest.approx(1180, rel=5e-3)
+        assert c["rack_mm"] == pytest.approx(nominal.steady["rack_mm"], rel=2e-2)
+
+
+def test_transient_speed_dips_and_recovers(ramp):
+    r = ramp
+    cyc = r.plant.cycles[r.transient_from_cycle:]
+    assert len(cyc) >= 65
+    n0 = r.steady["speed_rpm"]
+    speeds = np.array([c["speed_rpm"] for c in cyc])
+    i_min = int(np.argmin(speeds))
+    assert speeds[i_min] < n0 - 10.0, "speed must dip after the load ramp"
+    final = speeds[-5:]
+    assert np.ptp(final) < 0.5, "speed must settle"
+    assert speeds[i_min] < final.mean() < n0, "recovers to a governor (droop) speed below the start"
+    assert i_min < len(cyc) - 10
+
+
+def test_transient_rack_moves_and_cylinders_differ(ramp):
+    r = ramp
+    cyc = r.plant.cycles[r.transient_from_cycle:]
+    rack0, rack1 = r.steady["rack_mm"], cyc[-1]["rack_mm"]
+    assert rack1 > rack0 + 1.0
+    spread = [max(c[f"fuel_mg_{i}"] for i in range(1, 7)) - min(c[f"fuel_mg_{i}"] for i in range(1, 7))
+              for c in cyc[:15]]
+    mean = np.mean([cyc[-1][f"fuel_mg_{i}"] for i in range(1, 7)])
+    assert max(spread) > 0.03 * mean, "cylinders get visibly different fuel in the first cycles after the ramp"
+    # at the end they are equal again
+    last = cyc[-1]
+    assert max(last[f"fuel_mg_{i}"] for i in range(1, 7)) - min(last[f"fuel_mg_{i}"] for i in range(1, 7)) \
+        < 0.01 * mean
+    for c in cyc:
+        assert abs(c["mass_closure_rel"]) < 1e-6
+
+
+@pytest.fixture(scope="module")
+def full_load():
+    out = {}
+    for rpm in (1250, 1500):
+        out[rpm] = run_scenario(load_scenario(STEADY, [f"speed_rpm={rpm}", "load_pct=100"]))
+    return out
+
+
+def test_full_load_curve(full_load):
+    """Issue 3 acceptance: Table 1 torque and power; bsfc, boost and T/C speed in the paper's ranges."""
+    r1250, r1500 = full_load[1250], full_load[1500]
+    assert r1250.converged and r1500.converged
+    assert r1250.last["torque_nm"] == pytest.approx(1520, abs=45)
+    assert r1500.last["power_kw"] == pytest.approx(236, abs=7)
+    for r in (r1250, r1500):
+        s = r.last
+        assert 195 <= s["bsfc_g_per_kwh"] <= 240, s["bsfc_g_per_kwh"]
+        assert 1.0 <= s["boost_bar"] <= 1.7, s["boost_bar"]
+        assert s["tc_speed_rpm"] <= 45000, s["tc_speed_rpm"]
