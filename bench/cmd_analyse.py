@@ -31,9 +31,9 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from sim_core.second_law.availability import analyse_run
-    from sim_core.config import ConfigError
     from bench_reports.run_io import read_cylinder_records
+    from sim_core.config import ConfigError
+    from sim_core.second_law.availability import analyse_run
 
     run_dir = Path(args.run_dir)
     if not (run_dir / "results.npz").exists():

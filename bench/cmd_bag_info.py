@@ -28,10 +28,10 @@ def run(args) -> int:
 
     import yaml
 
-    from sim_core.config import ConfigError
     from bench_bag import format as fmt
     from bench_bag.reader import BagReader
     from bench_bag.writer import RUN_METADATA_NAME
+    from sim_core.config import ConfigError
 
     bag = Path(args.bag)
     if not bag.exists():

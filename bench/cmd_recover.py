@@ -16,8 +16,8 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from pathlib import Path
 
-    from sim_core.config import ConfigError
     from bench_bag.recover import recover
+    from sim_core.config import ConfigError
 
     if not Path(args.bag).is_dir():
         raise ConfigError(f"bag folder not found: {args.bag}")

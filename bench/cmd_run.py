@@ -40,8 +40,8 @@ def _progress(quiet: bool):
 
 
 def run(args) -> int:
-    from sim_core.config import ConfigError
     from bench_reports.run_io import write_run
+    from sim_core.config import ConfigError
     from sim_core.run.scenario_config import load_scenario
     from sim_core.run.scenarios import run_scenario
 

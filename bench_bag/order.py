@@ -5,7 +5,7 @@ No ROS import (used by the recorder, the bag writer and ``bag_recover``).
 * Stamp: the types in ``STAMPED`` start with a ``builtin_interfaces/Time`` (``sec`` int32,
   ``nanosec`` uint32), directly or as the ``stamp`` of a ``bench_msgs/BlockHeader``, so the stamp sits
   right after the 4-byte CDR encapsulation header and is read without deserialising (the layout of
-  ``cdr_codec.read_header``'s first two fields).  The table goes by type name, never by looking at the
+  ``bench_wire.header.read_header``'s first two fields).  The table goes by type name, never by looking at the
   bytes; ``std_msgs/Header`` types (``/diagnostics``) are left out on purpose: their stamp is whatever
   clock the publisher used.
 * Order: messages sorted by (log time, topic name, cylinder, arrival).  ``cylinder`` is the

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from sim_core.config import REPO_ROOT, to_dict
+from sim_core.config import to_dict
 from sim_core.run.plant import compact_channels
 from sim_core.run.provenance import git_revision
 

@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import argparse
 
-from sim_core.second_law.availability import analyse_run, validate_summary
+from cylinder_standalone import run_fixed
+
 from bench_reports.availability_plots import plot_availability
 from sim_core.cylinder.cylinder import Cylinder
-from cylinder_standalone import run_fixed
+from sim_core.second_law.availability import analyse_run, validate_summary
 
 PAPER = {"work_pct": 42.24, "heat_loss_pct": 17.9, "irreversibility_pct": 14.6,
          "main_irreversibility_share_pct": 94.0, "prechamber_heat_loss_share_pct": 8.0,

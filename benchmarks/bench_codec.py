@@ -18,7 +18,8 @@ from bench_msgs.msg import CylinderState  # noqa: E402
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 
 from bench_wire import convert  # noqa: E402
-from bench_wire.codec import Header, RecordCodec, read_header  # noqa: E402
+from bench_wire.codec import RecordCodec  # noqa: E402
+from bench_wire.header import Header, read_header  # noqa: E402
 from sim_core.records import N_SPECIES, BlockWindow, CylinderOutput  # noqa: E402
 
 

@@ -24,7 +24,7 @@ def apply_flows(m, u_total, dm_in, h_in):
     return u_total + h_in
 
 
-from sim_core.properties import thermo as _thermo  # noqa: E402
 from sim_core.numba_cache import guard as _guard  # noqa: E402
+from sim_core.properties import thermo as _thermo  # noqa: E402
 
 _guard("manifold", [manifold_state, apply_flows], [_thermo])

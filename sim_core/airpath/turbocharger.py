@@ -9,11 +9,17 @@ import numpy as np
 from numba import njit
 
 from sim_core.airpath.aftercooler import AftercoolerParams, outlet_temperature, pressure_drop
-from sim_core.airpath.compressor import (CompressorParams, load_map_csv, parametric_efficiency, parametric_flow, table_flow)
+from sim_core.airpath.compressor import (
+    CompressorParams,
+    load_map_csv,
+    parametric_efficiency,
+    parametric_flow,
+    table_flow,
+)
 from sim_core.airpath.manifold import apply_flows, manifold_state
-from sim_core.records import N_SPECIES, AirPathOutput, BlockWindow, ShaftOutput
-from sim_core.properties.thermo import mix_cp, mix_h, mix_r, mix_u, temperature_from_h
 from sim_core.airpath.turbine import TurbineParams, isentropic_drop, nozzle_flow, turbine_efficiency
+from sim_core.properties.thermo import mix_cp, mix_h, mix_r, mix_u, temperature_from_h
+from sim_core.records import N_SPECIES, AirPathOutput, BlockWindow, ShaftOutput
 from sim_core.units import RPM_PER_RAD_S
 
 DEG = math.pi / 180.0
@@ -158,19 +164,11 @@ def _airpath_kernel(st, mi, me, dts, in_m, in_h, ex_m, ex_h, par, y_air, speeds,
 
 
 from sim_core.airpath import aftercooler as _ac  # noqa: E402
-
-
 from sim_core.airpath import compressor as _cmp  # noqa: E402
-
-
 from sim_core.airpath import manifold as _mf  # noqa: E402
-
-
-from sim_core.properties import thermo as _th  # noqa: E402
-
-
 from sim_core.airpath import turbine as _tb  # noqa: E402
 from sim_core.numba_cache import guard as _guard  # noqa: E402
+from sim_core.properties import thermo as _th  # noqa: E402
 
 _guard("turbocharger", [_airpath_kernel], [_ac, _cmp, _mf, _th, _tb])
 

@@ -16,14 +16,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim_core.cylinder import kernel as ck
-from sim_core.properties import thermo
-from sim_core.cylinder.combustion import CombustionParams
 from sim_core.config import CONFIG_DIR, from_dict, read_yaml
+from sim_core.cylinder import kernel as ck
+from sim_core.cylinder.combustion import CombustionParams
 from sim_core.cylinder.flow import ThroatParams
 from sim_core.cylinder.friction import FrictionParams
 from sim_core.cylinder.geometry import EngineGeometry, ValveParams
 from sim_core.cylinder.heat_transfer import HeatTransferParams
+from sim_core.properties import thermo
 from sim_core.records import BlockWindow, CylinderOutput, InjectionCommand, cylinder_offset_deg
 
 AIR_Y = np.array([0.21 * thermo.MW_KG_PER_MOL[0], 0.79 * thermo.MW_KG_PER_MOL[1], 0.0, 0.0])

@@ -25,14 +25,20 @@ import math
 import numpy as np
 from numba import njit
 
-from sim_core.cylinder.combustion import hiroyasu_smd_um, k1_scale, prepare_step, reaction_rate_constant, react_step
+from sim_core.cylinder.combustion import hiroyasu_smd_um, k1_scale, prepare_step, react_step, reaction_rate_constant
 from sim_core.cylinder.flow import linear_conductance, restriction_flow
 from sim_core.cylinder.friction import friction_torque_parts
-from sim_core.fuel_system.injection_shape import injected_fraction
 from sim_core.cylinder.geometry import piston_kinematics, valve_effective_area, valve_lift
 from sim_core.cylinder.heat_transfer import annand_coefficient, surface_heat_rate
-from sim_core.properties.thermo import (FUEL_H_J_PER_KG, FUEL_STOICH_KG_PER_KG, R_SPECIES_J_PER_KG_K, mix_r, mix_s,
-                     mix_u_cv)
+from sim_core.fuel_system.injection_shape import injected_fraction
+from sim_core.properties.thermo import (
+    FUEL_H_J_PER_KG,
+    FUEL_STOICH_KG_PER_KG,
+    R_SPECIES_J_PER_KG_K,
+    mix_r,
+    mix_s,
+    mix_u_cv,
+)
 
 # ---- packed parameter vector -------------------------------------------------------------------------
 (P_RCRANK, P_ROD, P_APIST, P_VCM, P_VPRE, P_BORE, P_DPRE, P_APREW, P_STROKE,
@@ -515,11 +521,11 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
 from sim_core.cylinder import combustion as _combustion_mod  # noqa: E402
 from sim_core.cylinder import flow as _flow  # noqa: E402
 from sim_core.cylinder import friction as _friction  # noqa: E402
-from sim_core.fuel_system import injection_shape as _fps  # noqa: E402
 from sim_core.cylinder import geometry as _geometry  # noqa: E402
 from sim_core.cylinder import heat_transfer as _heat_transfer  # noqa: E402
-from sim_core.properties import thermo as _thermo  # noqa: E402
+from sim_core.fuel_system import injection_shape as _fps  # noqa: E402
 from sim_core.numba_cache import guard as _guard  # noqa: E402
+from sim_core.properties import thermo as _thermo  # noqa: E402
 
 # the kernels inline the jitted callees of these modules: a change there must recompile them
 _guard("cylinder_kernel", [_temperature, _limit, _rates, _substeps, _combustion, run_block],

@@ -34,10 +34,9 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from sim_core.run import schedule
 from sim_core.measures.cycle_summary import summarize_cycle
-from sim_core.records import (N_CYLINDERS, AirPathOutput, BlockWindow, CylinderOutput, PumpOutput,
-                      ShaftOutput)
+from sim_core.records import N_CYLINDERS, AirPathOutput, BlockWindow, CylinderOutput, PumpOutput, ShaftOutput
+from sim_core.run import schedule
 from sim_core.units import RPM_PER_RAD_S
 
 DEG = math.pi / 180.0

@@ -47,10 +47,10 @@ REQUIRED_SECTIONS = ("engine", "fuel_pump", "governor", "dyno", "valves", "throa
 def build_components(engine: EngineConfig, block_deg: int, speed_rad_s: float, rack_mm: float) -> PlantComponents:
     """The real components, from the validated engine configuration."""
     engine.require(*REQUIRED_SECTIONS)
+    from sim_core.airpath.turbocharger import AirPath
     from sim_core.cylinder.cylinder import Cylinder, CylinderParams
     from sim_core.drivetrain.dyno import Dyno
     from sim_core.fuel_system.fuel_pump import FuelPump
-    from sim_core.airpath.turbocharger import AirPath
 
     pump = FuelPump(engine.fuel_pump, engine.governor, block_deg=block_deg, initial_speed_rad_s=speed_rad_s,
                     rack_mm=rack_mm)

@@ -26,11 +26,17 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
-from sim_core.second_law.terms import (
-    ChamberTerms, CylinderTerms, DeadState, chamber_availability, cylinder_terms,
-    fuel_chemical_availability, flow_availability, paper_axis_deg,
-)
 from sim_core.records import CylinderOutput
+from sim_core.second_law.terms import (
+    ChamberTerms,
+    CylinderTerms,
+    DeadState,
+    chamber_availability,
+    cylinder_terms,
+    flow_availability,
+    fuel_chemical_availability,
+    paper_axis_deg,
+)
 
 __all__ = [
     "DeadState", "fuel_chemical_availability", "flow_availability", "chamber_availability",

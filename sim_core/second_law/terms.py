@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit
 
 from sim_core.properties import thermo
-from sim_core.records import CylinderOutput, N_SPECIES
+from sim_core.records import N_SPECIES, CylinderOutput
 
 __all__ = [
     "DeadState", "fuel_chemical_availability", "ChamberTerms", "CylinderTerms",

@@ -5,14 +5,14 @@ import random
 
 import pytest
 from rclpy.serialization import serialize_message
+from sample_messages import fill
 
 from bench_bag import format as fmt
 from bench_bag import order as bag_order
-from bench_wire import messages as msg_defs
 from bench_bag.reader import BagReader
 from bench_bag.recover import recover
 from bench_bag.writer import DEFAULT_CHUNK_SIZE, BagWriter
-from sample_messages import fill
+from bench_wire import messages as msg_defs
 
 STAMP_FIRST = {"BlockHeader", "bench_msgs/BlockHeader", "builtin_interfaces/Time"}
 

@@ -6,13 +6,13 @@ import hashlib
 import numpy as np
 import pytest
 import yaml
+from bag_samples import LATCHED, LOCK_STEP, RUN_METADATA, messages, topic_of, write_bag
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from bag_samples import LATCHED, LOCK_STEP, RUN_METADATA, messages, topic_of, write_bag
 from bench_bag import format as fmt
-from bench_wire import messages as msg_defs
 from bench_bag.writer import BagWriter
+from bench_wire import messages as msg_defs
 
 NAMES = msg_defs.message_names()
 

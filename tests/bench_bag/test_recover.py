@@ -9,16 +9,16 @@ import time
 
 import pytest
 import rclpy
+import recorder_process as rp
 import yaml
+from bag_samples import RUN_METADATA, messages, topic_of
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
-import recorder_process as rp
-from bag_samples import RUN_METADATA, messages, topic_of
-from bench_wire import messages as msg_defs
 from bench_bag.reader import BagReader
 from bench_bag.recover import recover
 from bench_bag.writer import BagWriter
+from bench_wire import messages as msg_defs
 
 
 def _crash_copy(src_writer: BagWriter, dst, keep_bytes=None):

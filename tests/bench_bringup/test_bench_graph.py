@@ -9,12 +9,10 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 
 from bench_wire import messages as msg_defs
-
 from bench_wire import topics
 
 pytestmark = pytest.mark.ros
@@ -90,7 +88,7 @@ def test_replay_through_a_fresh_analyser_reproduces_the_recorded_availability(ba
     from bench_msgs.msg import AvailabilityCycle, AvailabilityRates
     from rclpy.node import Node
 
-    from bench_nodes.lockstep import LOCKSTEP_QOS
+    from bench_wire.qos import LOCKSTEP_QOS
 
     path, _ = bag
     want = _raw(path, [topics.ANALYSER_RATES, topics.ANALYSER_CYCLE])
@@ -134,7 +132,7 @@ def _wait_for_status(node, timeout_s=120.0, min_block=1):
     import rclpy
     from bench_msgs.msg import BenchStatus
 
-    from bench_nodes.dyno import LATCHED
+    from bench_wire.qos import LATCHED
 
     seen = []
     sub = node.create_subscription(BenchStatus, topics.STATUS, seen.append, LATCHED)
@@ -169,7 +167,7 @@ def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
     from rclpy.action import ActionClient
     from rclpy.node import Node
 
-    from bench_nodes.lockstep import LOCKSTEP_QOS
+    from bench_wire.qos import LOCKSTEP_QOS
 
     proc, _ = _up_in_background(tmp_path, "--cycles", "400", "--no-record")
     rclpy.init()

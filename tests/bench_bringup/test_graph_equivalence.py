@@ -8,10 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
-
 from graph_observer import GraphObserver
-from bench_wire import convert
-from bench_wire import topics
+
+from bench_wire import convert, topics
 from sim_core.records import AirPathOutput, CylinderOutput, ShaftOutput
 
 pytestmark = pytest.mark.ros

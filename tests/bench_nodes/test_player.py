@@ -7,10 +7,10 @@ import time
 
 import pytest
 import rclpy
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-
 import recorder_process as rp
 from bag_samples import messages, write_bag
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
 from bench_wire import messages as msg_defs
 
 pytestmark = pytest.mark.ros

@@ -3,13 +3,13 @@ bag holds exactly the bytes that crossed DDS, with the publishers' QoS and type 
 import signal
 
 import pytest
+import recorder_process as rp
 import yaml
+from bag_samples import messages
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-import recorder_process as rp
-from bag_samples import messages
-from bench_wire import messages as msg_defs
 from bench_bag.reader import BagReader
+from bench_wire import messages as msg_defs
 
 pytestmark = pytest.mark.ros
 

@@ -9,13 +9,13 @@ import pytest
 import rclpy
 from rclpy.action import ActionClient
 from rclpy.node import Node
+from sample_messages import fill, to_rosbags
 
 from bench_wire import messages as msg_defs
-from sample_messages import fill, to_rosbags
 
 pytestmark = pytest.mark.ros
 SEED = 11
-HERE = Path(__file__).parent
+HERE = Path(__file__).resolve().parents[1] / "helpers"  # the helper scripts
 
 
 @pytest.fixture(scope="module")

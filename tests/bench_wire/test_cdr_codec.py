@@ -7,15 +7,15 @@ import time
 
 import numpy as np
 import pytest
-
 from bench_msgs.msg import AirPathState, BrakeState, CylinderState, InjectionCommand, PumpState, ShaftState
+from sample_messages import fill, to_rosbags
+
 from bench_wire import convert
 from bench_wire import messages as msg_defs
-from bench_wire.codec import (
-    Header, MessageCodec, RecordCodec, _walk_pads, canonical, compile_plan, decode_message, encode_message,
-    read_header)
-from sample_messages import fill, to_rosbags
-from sim_core.records import AirPathOutput, BlockWindow, CylinderOutput, N_SPECIES, PumpOutput, ShaftOutput
+from bench_wire.cdr import _walk_pads, canonical, compile_plan, decode_message, encode_message
+from bench_wire.codec import MessageCodec, RecordCodec
+from bench_wire.header import Header, read_header
+from sim_core.records import N_SPECIES, AirPathOutput, BlockWindow, CylinderOutput, PumpOutput, ShaftOutput
 from sim_core.records import InjectionCommand as Cmd
 
 CASES = [

@@ -3,11 +3,11 @@ import dataclasses
 
 import numpy as np
 import pytest
+from bench_msgs.msg import AirPathState, BrakeState, CylinderState, InjectionCommand, PumpState, ShaftState
 from rclpy.serialization import deserialize_message, serialize_message
 
-from bench_msgs.msg import AirPathState, BrakeState, CylinderState, InjectionCommand, PumpState, ShaftState
 from bench_wire import convert
-from sim_core.records import AirPathOutput, BlockWindow, CylinderOutput, N_SPECIES, PumpOutput, ShaftOutput
+from sim_core.records import N_SPECIES, AirPathOutput, BlockWindow, CylinderOutput, PumpOutput, ShaftOutput
 from sim_core.records import InjectionCommand as Cmd
 
 CASES = [

@@ -4,12 +4,11 @@ Note: rclpy 7.1.6's ``serialize_message`` returns a buffer sized by Fast-CDR's u
 leaves alignment padding uninitialised, so its raw bytes are not a canonical CDR encoding (the bytes on
 the wire are: see test_transport.py). Here we check that both implementations read each other's output.
 """
-import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
+from sample_messages import fill, to_rosbags
 
 from bench_wire import messages as msg_defs
-from sample_messages import fill, to_rosbags
 
 MESSAGES = msg_defs.message_names()
 

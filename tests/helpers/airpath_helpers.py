@@ -2,12 +2,11 @@
 import math
 
 import numpy as np
-
-from sim_core.records import ShaftOutput
-from sim_core.properties.thermo import FUEL_STOICH_KG_PER_KG, mix_h, mix_r
-from sim_core.airpath.turbocharger import AirPathParams
-
 from component_params import section
+
+from sim_core.airpath.turbocharger import AirPathParams
+from sim_core.properties.thermo import FUEL_STOICH_KG_PER_KG, mix_h, mix_r
+from sim_core.records import ShaftOutput
 
 AP = section("turbocharger", AirPathParams)
 

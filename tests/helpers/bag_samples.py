@@ -1,9 +1,10 @@
 """Bag content for the bag tests: every bench_msgs type on its own topic, as wire bytes (tests only)."""
 from __future__ import annotations
 
+from sample_messages import fill, to_rosbags
+
 from bench_bag import format as fmt
 from bench_wire import messages as msg_defs
-from sample_messages import fill, to_rosbags
 
 RUN_METADATA = {"scenario": "unit-test", "config_hash": "0123abcd", "git_revision": "deadbeef"}
 LATCHED = fmt.qos_dict(depth=1, durability="transient_local")

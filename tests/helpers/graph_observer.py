@@ -2,13 +2,13 @@
 bytes (so it keeps up with the graph) and deserializes them when the test reads ``msgs``."""
 import threading
 
-import rclpy
 from bench_msgs.msg import AirPathState, AvailabilityRates, BrakeState, CylinderState, PumpState, ShaftState
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
+from bench_nodes.lockstep import make_executor
 from bench_wire import topics
-from bench_nodes.lockstep import LOCKSTEP_QOS, make_executor
+from bench_wire.qos import LOCKSTEP_QOS
 
 TYPES = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.AIRPATH: AirPathState,
          topics.PUMP: PumpState, **{t: CylinderState for t in topics.CYLINDERS},

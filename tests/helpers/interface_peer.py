@@ -7,9 +7,9 @@ import time
 import rclpy
 from rclpy.action import ActionServer
 from rclpy.node import Node
+from sample_messages import fill
 
 from bench_wire import messages as msg_defs
-from sample_messages import fill
 
 
 def main() -> None:

@@ -8,8 +8,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim_core.records import (N_SPECIES, AirPathOutput, CylinderOutput, InjectionCommand, PumpOutput,
-                              ShaftOutput, cylinder_offset_deg)
+from sim_core.records import (
+    AirPathOutput,
+    CylinderOutput,
+    InjectionCommand,
+    PumpOutput,
+    ShaftOutput,
+    cylinder_offset_deg,
+)
 
 Y_AIR = np.array([0.233, 0.767, 0.0, 0.0])
 

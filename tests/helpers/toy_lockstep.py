@@ -6,8 +6,8 @@ import rclpy
 from bench_msgs.msg import ShaftState
 from rclpy.serialization import deserialize_message
 
-from bench_wire.convert import fill_header
 from bench_nodes.lockstep import LockstepNode, spin_until_done
+from bench_wire.convert import fill_header
 from sim_core.records import BlockWindow
 
 PARTNER = {"ping": "pong", "pong": "ping"}

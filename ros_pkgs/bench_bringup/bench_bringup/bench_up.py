@@ -12,13 +12,13 @@
 """
 from __future__ import annotations
 
-import subprocess
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from sim_core.config import REPO_ROOT
+from sim_core.run.provenance import git_revision
 
 
 @dataclass
@@ -63,7 +63,7 @@ class Console:
         from rclpy.node import Node
 
         from bench_wire import topics
-        from bench_nodes.dyno import LATCHED
+        from bench_wire.qos import LATCHED
 
         self.rclpy = rclpy
         self.node = Node("bench_console")
@@ -115,7 +115,6 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
     import rclpy
 
     from bench_bringup import launcher
-
     from bench_wire import topics
     from sim_core.run import snapshot
     from sim_core.run.scenarios import ramp_command

@@ -9,7 +9,6 @@ from collections import defaultdict
 from pathlib import Path
 
 from bench_wire import messages as msg_defs
-
 from bench_wire import topics
 
 CYCLE_COLUMNS = (("cycle", "cycle", "{:5d}"), ("speed_rpm", "rpm", "{:7.1f}"), ("torque_nm", "N m", "{:7.1f}"),

@@ -15,13 +15,13 @@ import rclpy
 from bench_msgs.msg import AvailabilityCycle, AvailabilityRates, AvailabilityTerms, CylinderState
 from rclpy.node import Node
 
-from bench_wire import convert
-
-from bench_wire import topics
-from bench_wire.codec import RecordCodec, read_header
-from bench_nodes.lockstep import LOCKSTEP_QOS, GatedPublisher, expected_counts, spin_observer
-from sim_core.second_law.availability import AvailabilityAnalyser
+from bench_nodes.lockstep import GatedPublisher, expected_counts, spin_observer
+from bench_wire import convert, topics
+from bench_wire.codec import RecordCodec
+from bench_wire.header import read_header
+from bench_wire.qos import LOCKSTEP_QOS
 from sim_core.records import CylinderOutput
+from sim_core.second_law.availability import AvailabilityAnalyser
 
 TERM_FIELDS = ("work", "heat", "fuel", "control_volume", "irreversibility", "irreversibility_entropy")
 

@@ -3,11 +3,11 @@ from __future__ import annotations
 
 from bench_msgs.msg import AirPathState, BrakeState, CylinderState, PumpState, ShaftState
 
+from bench_nodes.physics_node import PhysicsNode
 from bench_wire import topics
 from bench_wire.codec import RecordCodec
-from bench_nodes.physics_node import PhysicsNode
-from sim_core.run import schedule
 from sim_core.records import AirPathOutput, CylinderOutput, PumpOutput, ShaftOutput
+from sim_core.run import schedule
 
 MANIFOLD_FIELDS = ("intake_p_pa", "intake_t_k", "intake_y", "exhaust_p_pa", "exhaust_t_k", "exhaust_y")
 

@@ -10,20 +10,28 @@ from __future__ import annotations
 import sys
 
 import rclpy
-from bench_msgs.msg import (AirPathState, BrakeState, CycleSummary, CylinderState, DaqCrankChannels,
-                            DaqTimeChannels, PumpState, ShaftState)
+from bench_msgs.msg import (
+    AirPathState,
+    BrakeState,
+    CycleSummary,
+    CylinderState,
+    DaqCrankChannels,
+    DaqTimeChannels,
+    PumpState,
+    ShaftState,
+)
 from rclpy.node import Node
 
-from bench_wire import convert
-
-from bench_wire import topics
 from bench_nodes.daq_drivers import load_driver
-from bench_nodes.lockstep import LOCKSTEP_QOS, GatedPublisher, expected_counts, spin_observer
-from bench_wire.codec import RecordCodec, read_header
-from sim_core.measures.cycle_summary import summarize_cycle
+from bench_nodes.lockstep import GatedPublisher, expected_counts, spin_observer
+from bench_wire import convert, topics
+from bench_wire.codec import RecordCodec
+from bench_wire.header import read_header
+from bench_wire.qos import LOCKSTEP_QOS
 from sim_core.drivetrain.dyno import Dyno
-from sim_core.run.engine_config import EngineConfig
+from sim_core.measures.cycle_summary import summarize_cycle
 from sim_core.records import AirPathOutput, CylinderOutput, PumpOutput, ShaftOutput
+from sim_core.run.engine_config import EngineConfig
 
 PARTS = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.PUMP: PumpState, topics.AIRPATH: AirPathState,
          **{t: CylinderState for t in topics.CYLINDERS}}

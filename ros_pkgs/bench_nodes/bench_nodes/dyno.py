@@ -21,22 +21,19 @@ from bench_msgs.action import LoadRamp
 from bench_msgs.msg import BenchStatus, BrakeState, CylinderState, ShaftState
 from bench_msgs.srv import Hold, Stop
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from bench_wire import convert
-
-from bench_wire import topics
-from bench_wire.codec import RecordCodec
 from bench_nodes.physics_node import PhysicsNode
-from sim_core.run import schedule
+from bench_wire import convert, topics
+from bench_wire.codec import RecordCodec
+from bench_wire.qos import LATCHED
 from sim_core.records import CylinderOutput, ShaftOutput
+from sim_core.run import schedule
 from sim_core.run.scenarios import RampCommand
 from sim_core.units import RPM_PER_RAD_S
 
 TORQUE_FIELDS = ("gas_torque_nm", "inertia_torque_nm", "friction_torque_nm")
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 MAX_LOAD_PCT = 110.0
 
 
@@ -235,7 +232,8 @@ class DynoNode(PhysicsNode):
 
     async def _sleep_a_block(self) -> None:
         """Yield to the executor until the dyno has completed another block."""
-        from rclpy.clock import Clock as RosClock, ClockType
+        from rclpy.clock import Clock as RosClock
+        from rclpy.clock import ClockType
         from rclpy.task import Future
 
         fut = Future()

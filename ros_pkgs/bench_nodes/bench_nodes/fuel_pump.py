@@ -3,11 +3,11 @@ from __future__ import annotations
 
 from bench_msgs.msg import BrakeState, PumpState, ShaftState
 
+from bench_nodes.physics_node import PhysicsNode
 from bench_wire import topics
 from bench_wire.codec import RecordCodec
-from bench_nodes.physics_node import PhysicsNode
-from sim_core.run import schedule
 from sim_core.records import PumpOutput, ShaftOutput
+from sim_core.run import schedule
 
 
 class FuelPumpNode(PhysicsNode):

@@ -20,13 +20,10 @@ from dataclasses import dataclass, field
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile
 
-from bench_wire.codec import read_header
-
-LOCKSTEP_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
-DIAGNOSTICS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+from bench_wire.header import read_header
+from bench_wire.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 
 
 class LockstepError(RuntimeError):
@@ -98,7 +95,7 @@ class LockstepNode(Node):
 
     # --- declaration -------------------------------------------------------------------------------
     def add_input(self, topic: str, msg_cls: type) -> None:
-        """Subscribe raw to a block topic: ``advance_msgs`` gets the CDR bytes (decode with cdr_codec)."""
+        """Subscribe raw to a block topic: ``advance_msgs`` gets the CDR bytes (decode with bench_wire)."""
         inp = _Input(topic, msg_cls)
         self._inputs[topic] = inp
         self.create_subscription(msg_cls, topic, lambda raw, i=inp: self._on_message(i, raw), LOCKSTEP_QOS,

@@ -1,10 +1,10 @@
 """Common part of the physics nodes: the plant snapshot they start from and the block bookkeeping."""
 from __future__ import annotations
 
-from bench_wire.codec import Header
 from bench_nodes.lockstep import LockstepNode
-from sim_core.run import snapshot as snapshots
+from bench_wire.header import Header
 from sim_core.records import BlockWindow
+from sim_core.run import snapshot as snapshots
 
 
 class PhysicsNode(LockstepNode):

@@ -41,7 +41,6 @@ from bench_bag import order as bag_order
 from bench_bag.writer import BagWriter
 from bench_nodes.lockstep import drain, make_executor
 
-
 LOG_TIME_CLOCK = "log_time_clock"  # run-metadata key: "sim" (stamps, /clock) or "wall" (system time)
 
 

@@ -48,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
     from bench_msgs.msg import BenchStatus
 
     from bench_wire import topics
-    from bench_nodes.dyno import LATCHED
+    from bench_wire.qos import LATCHED
 
     if args[1] != "dyno":
         node.follow_bench_status(topics.STATUS, BenchStatus, LATCHED)

@@ -26,7 +26,7 @@ def main(argv: list[str] | None = None) -> int:
     from bench_msgs.msg import BenchStatus
 
     from bench_wire import topics
-    from bench_nodes.dyno import LATCHED
+    from bench_wire.qos import LATCHED
 
     nodes = []
     for kind, ros_args in plan:

@@ -3,11 +3,11 @@ from __future__ import annotations
 
 from bench_msgs.msg import AirPathState, BrakeState, CylinderState, ShaftState
 
+from bench_nodes.physics_node import PhysicsNode
 from bench_wire import topics
 from bench_wire.codec import RecordCodec
-from bench_nodes.physics_node import PhysicsNode
-from sim_core.run import schedule
 from sim_core.records import AirPathOutput, CylinderOutput, ShaftOutput
+from sim_core.run import schedule
 
 FLOW_FIELDS = ("intake_mass_kg", "intake_enthalpy_j", "exhaust_mass_kg", "exhaust_enthalpy_j")
 

@@ -8,8 +8,9 @@ from __future__ import annotations
 import importlib
 import json
 import sys
-from pathlib import Path
 from functools import lru_cache
+from pathlib import Path
+
 from sim_core.config import REPO_ROOT
 
 PACKAGE = "bench_msgs"

@@ -3,12 +3,18 @@ import math
 
 import numpy as np
 import pytest
-
-from sim_core.airpath.compressor import (CompressorMap, load_map_csv, parametric_efficiency, parametric_flow,
-                                 parametric_map_rows, save_map_csv, table_flow)
-from sim_core.airpath.turbocharger import AirPath
-
 from airpath_helpers import AP, Clock, toy_engine_flows
+
+from sim_core.airpath.compressor import (
+    CompressorMap,
+    load_map_csv,
+    parametric_efficiency,
+    parametric_flow,
+    parametric_map_rows,
+    save_map_csv,
+    table_flow,
+)
+from sim_core.airpath.turbocharger import AirPath
 from sim_core.records import BlockWindow
 
 C = AP.compressor

@@ -2,15 +2,13 @@ import dataclasses
 
 import numpy as np
 import pytest
+from airpath_helpers import AP, Clock
 from scipy.optimize import brentq
 
 from sim_core.airpath.manifold import apply_flows, manifold_state
-from sim_core.properties.thermo import temperature_from_h
-from sim_core.records import BlockWindow
-from sim_core.properties.thermo import mix_cp, mix_h, mix_r, mix_s, mix_u
 from sim_core.airpath.turbocharger import AIR_Y, AirPath
-
-from airpath_helpers import AP, Clock
+from sim_core.properties.thermo import mix_cp, mix_h, mix_r, mix_s, mix_u, temperature_from_h
+from sim_core.records import BlockWindow
 
 V = 0.025
 

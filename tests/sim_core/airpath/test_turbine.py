@@ -2,11 +2,11 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from airpath_helpers import AP
+from hypothesis import given
+from hypothesis import strategies as st
 
 from sim_core.airpath.turbine import isentropic_drop, nozzle_flow, turbine_efficiency
-
-from airpath_helpers import AP
 
 T = AP.turbine
 

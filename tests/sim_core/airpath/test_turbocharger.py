@@ -3,17 +3,14 @@ import math
 
 import numpy as np
 import pytest
-
+from airpath_helpers import AP, Clock, toy_engine_flows
 from scipy.optimize import fsolve
 
 from sim_core.airpath.compressor import parametric_efficiency, parametric_flow
-from sim_core.properties.thermo import temperature_from_h
-from sim_core.records import BlockWindow, CylinderOutput
-from sim_core.properties.thermo import FUEL_STOICH_KG_PER_KG, mix_cp, mix_h, mix_r, mix_u
 from sim_core.airpath.turbine import isentropic_drop, nozzle_flow, turbine_efficiency
 from sim_core.airpath.turbocharger import AIR_Y, AirPath
-
-from airpath_helpers import AP, Clock, toy_engine_flows
+from sim_core.properties.thermo import FUEL_STOICH_KG_PER_KG, mix_cp, mix_h, mix_r, mix_u, temperature_from_h
+from sim_core.records import BlockWindow, CylinderOutput
 
 
 def random_flows(rng, K, scale=4e-5):

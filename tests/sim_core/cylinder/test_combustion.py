@@ -4,9 +4,8 @@ import math
 import numpy as np
 import pytest
 
+from sim_core.cylinder.combustion import hiroyasu_smd_um, k1_scale, prepare_step, react_step, reaction_rate_constant
 from sim_core.properties import thermo
-from sim_core.cylinder.combustion import (hiroyasu_smd_um, k1_scale, prepare_step, react_step,
-                                 reaction_rate_constant)
 
 
 def test_hiroyasu_hand_value():

@@ -4,11 +4,11 @@ import math
 
 import numpy as np
 import pytest
-
-from sim_core.properties import thermo
-from sim_core.cylinder.cylinder import AIR_Y, Cylinder, CylinderParams
 from cylinder_checks import closure, cycle_summary
 from cylinder_standalone import run_fixed
+
+from sim_core.cylinder.cylinder import AIR_Y, Cylinder, CylinderParams
+from sim_core.properties import thermo
 from sim_core.records import BlockWindow, InjectionCommand
 
 NOMINAL = dict(speed_rpm=1180.0, intake=(1.45e5, 320.0, None), exhaust=(1.35e5, 750.0, None),

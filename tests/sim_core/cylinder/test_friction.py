@@ -44,7 +44,6 @@ def test_auxiliary_and_speed_laws(params):
 def test_rated_fmep_and_split(params):
     """Full load, 1500 rpm: fmep 1.5-2.0 bar; accessories 20-30 %; piston group ~ valve train + bearings."""
     from cylinder_standalone import run_fixed
-    import sim_core.cylinder.kernel as ck
 
     rec, cyl = run_fixed(params, n_cycles=3, speed_rpm=1500.0, intake=(1.7e5, 330.0, None),
                          exhaust=(1.6e5, 800.0, None), fuel_mass_kg=205e-6, start_deg=159.2, duration_deg=26.3,

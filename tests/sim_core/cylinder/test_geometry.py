@@ -1,12 +1,16 @@
 """sim_core.cylinder.geometry: slider-crank volumes, derived Table 1 values, valve lift and areas."""
 import math
 
-import numpy as np
 import pytest
 
 from sim_core.config import ConfigError, from_dict
-from sim_core.cylinder.geometry import (EngineGeometry, load_geometry, piston_kinematics, valve_effective_area,
-                               valve_lift)
+from sim_core.cylinder.geometry import (
+    EngineGeometry,
+    load_geometry,
+    piston_kinematics,
+    valve_effective_area,
+    valve_lift,
+)
 
 
 @pytest.fixture(scope="module")

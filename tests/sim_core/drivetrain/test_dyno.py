@@ -2,11 +2,10 @@ import math
 
 import numpy as np
 import pytest
+from component_params import section
 
 from sim_core.drivetrain.dyno import Dyno, DynoParams, LeverRamp, StallError
 from sim_core.records import BlockWindow
-
-from component_params import section
 
 DP = section("dyno", DynoParams)
 RPM = math.pi / 30.0

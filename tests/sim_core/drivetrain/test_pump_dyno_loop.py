@@ -4,13 +4,12 @@ import math
 
 import numpy as np
 import pytest
+from component_params import section
 
 from sim_core.drivetrain.dyno import Dyno, DynoParams, LeverRamp
 from sim_core.fuel_system.fuel_pump import FuelPump, FuelPumpParams
 from sim_core.fuel_system.governor import GovernorParams
 from sim_core.records import BlockWindow
-
-from component_params import section
 
 FP = section("fuel_pump", FuelPumpParams)
 GP = section("governor", GovernorParams)

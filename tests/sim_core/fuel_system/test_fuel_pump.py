@@ -2,13 +2,13 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from component_params import section
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from sim_core.fuel_system.fuel_pump import FuelPump, FuelPumpParams, cycle_index, injected_mass, injection_rate
 from sim_core.fuel_system.governor import GovernorParams
 from sim_core.records import FIRING_ORDER, BlockWindow, cylinder_offset_deg
-
-from component_params import section
 
 FP = section("fuel_pump", FuelPumpParams)
 GP = section("governor", GovernorParams)

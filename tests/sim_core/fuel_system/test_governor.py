@@ -2,11 +2,10 @@ import math
 
 import numpy as np
 import pytest
+from component_params import section
 from scipy.optimize import brentq
 
 from sim_core.fuel_system.governor import Governor, GovernorParams
-
-from component_params import section
 
 GP = section("governor", GovernorParams)
 RPM = math.pi / 30.0

@@ -13,19 +13,30 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 from sim_core.properties import thermo
+from sim_core.records import CylinderOutput
 from sim_core.second_law.availability import (
-    AvailabilityAnalyser, DeadState, analyse_run, concat_records, cycle_summary, engine_mean,
-    fuel_chemical_availability, validate_summary,
+    AvailabilityAnalyser,
+    DeadState,
+    analyse_run,
+    concat_records,
+    cycle_summary,
+    engine_mean,
+    fuel_chemical_availability,
+    validate_summary,
 )
 from sim_core.second_law.terms import (
-    FUEL_G_J_PER_KG, chamber_availability, cylinder_terms, dead_chemical_potentials, flow_availability,
+    FUEL_G_J_PER_KG,
+    chamber_availability,
+    cylinder_terms,
+    dead_chemical_potentials,
+    flow_availability,
     stream_dead_gibbs,
 )
-from sim_core.records import CylinderOutput
 
 DEAD = DeadState()
 T0, P0 = DEAD.t0_k, DEAD.p0_pa
@@ -547,8 +558,9 @@ needs_cylinder = pytest.mark.skipif(not _HAS_CYLINDER, reason="sim_core.cylinder
 
 @pytest.fixture(scope="module")
 def real_run():
-    from sim_core.cylinder.cylinder import Cylinder
     from cylinder_standalone import run_fixed
+
+    from sim_core.cylinder.cylinder import Cylinder
     rec, cyl = run_fixed(n_cycles=3, fuel_mass_kg=1.5e-4, block_deg=60)
     return Cylinder(cyl.params, 1).initial_output(), rec
 

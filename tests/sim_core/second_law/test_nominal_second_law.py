@@ -4,10 +4,10 @@ in-cylinder irreversibility (25.4 % vs 14.6) and throat flow availability (2.2 %
 explained in docs/validation.md and docs/second_law.md §8."""
 import pytest
 
-from sim_core.second_law.availability import analyse_run, validate_summary
 from sim_core.config import CONFIG_DIR
 from sim_core.run.scenario_config import load_scenario
 from sim_core.run.scenarios import run_scenario
+from sim_core.second_law.availability import analyse_run, validate_summary
 
 
 @pytest.fixture(scope="module")
