@@ -53,7 +53,7 @@ def graph_wall(plant, cycles: int, record: bool, tmp: Path, single: bool = False
     if record:
         physical = [topics.SHAFT, topics.BRAKE, topics.AIRPATH, topics.PUMP, *topics.CYLINDERS]
         observers = {t: 1 for t in physical}
-        extra = [([sys.executable, "-m", "bench_nodes.recorder", "--out", str(run_dir / "bag"), "--use-sim-time",
+        extra = [([sys.executable, "-m", "bench_nodes", "recorder", "--out", str(run_dir / "bag"), "--use-sim-time",
                    "--topics", *physical, topics.CLOCK], "recorder")]
     run = launcher.launch_graph(snap, n_blocks, observers=observers, extra=extra, log_dir=run_dir,
                                 single_process=single)

@@ -29,6 +29,9 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 TICK_S = 1.0 / os.sysconf("SC_CLK_TCK")
 
 
+PHYSICS_KINDS = ("dyno", "fuel_pump", "turbocharger", "cylinder")
+
+
 def node_threads() -> dict[tuple[str, str], float]:
     """(node name, thread kind) -> CPU seconds so far, for every bench node process."""
     out: dict[tuple[str, str], float] = defaultdict(float)
@@ -40,7 +43,7 @@ def node_threads() -> dict[tuple[str, str], float]:
         except OSError:
             continue
         node = next((a.split(":=", 1)[1] for a in cmd if a.startswith("__node:=")), None)
-        if node is None or "bench_nodes.run" not in cmd:
+        if node is None or "bench_nodes" not in cmd or cmd[cmd.index("bench_nodes") + 1] not in PHYSICS_KINDS:
             continue
         name = text[text.index("(") + 1:text.rindex(")")]
         fields = text[text.rindex(")") + 2:].split()

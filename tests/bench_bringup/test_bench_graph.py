@@ -97,7 +97,7 @@ def test_replay_through_a_fresh_analyser_reproduces_the_recorded_availability(ba
     got = {topics.ANALYSER_RATES: [], topics.ANALYSER_CYCLE: []}
     for topic, cls in ((topics.ANALYSER_RATES, AvailabilityRates), (topics.ANALYSER_CYCLE, AvailabilityCycle)):
         node.create_subscription(cls, topic, lambda raw, t=topic: got[t].append(bytes(raw)), LOCKSTEP_QOS, raw=True)
-    an = subprocess.Popen([sys.executable, "-m", "bench_nodes.analyser", "--ros-args", "-p",
+    an = subprocess.Popen([sys.executable, "-m", "bench_nodes", "analyser", "--ros-args", "-p",
                            f"expected_subscribers:=['{topics.ANALYSER_RATES}=1','{topics.ANALYSER_CYCLE}=1']"],
                           cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:

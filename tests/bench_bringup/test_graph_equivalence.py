@@ -45,7 +45,7 @@ def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
     n_blocks = cycles * 720 // block_deg
     outs = [reference.step() for _ in range(n_blocks)]
     # the analyser node runs in the graph too; it holds its output until our observer listens
-    analyser = ([sys.executable, "-m", "bench_nodes.analyser", "--ros-args", "-p",
+    analyser = ([sys.executable, "-m", "bench_nodes", "analyser", "--ros-args", "-p",
                  f"expected_subscribers:=['{topics.ANALYSER_RATES}=1']"], "analyser")
     observers = dict(GraphObserver.observers)
     for t in topics.CYLINDERS:

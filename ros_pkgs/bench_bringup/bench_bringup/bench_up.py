@@ -144,20 +144,20 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
     py = sys.executable
     gate = "1" if record else "0"  # the observers hold their output until the recorder listens
 
-    def observer(module, name, outs):
+    def observer(executable, name, outs):
         wanted = ",".join(f"'{t}={gate}'" for t in outs)
-        return [py, "-m", module, "--ros-args", "-r", f"__node:={name}", "-p", f"expected_subscribers:=[{wanted}]"]
+        return [py, "-m", "bench_nodes", executable, "--ros-args", "-r", f"__node:={name}", "-p", f"expected_subscribers:=[{wanted}]"]
 
-    extra = [(observer("bench_nodes.analyser", "analyser", [topics.ANALYSER_RATES, topics.ANALYSER_CYCLE]),
+    extra = [(observer("analyser", "analyser", [topics.ANALYSER_RATES, topics.ANALYSER_CYCLE]),
               "analyser"),
-             (observer("bench_nodes.daq", "daq", [topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE]), "daq")]
+             (observer("daq", "daq", [topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE]), "daq")]
     if record:
         for t in physical + [topics.STATUS]:
             observers[t] += 1
         observers[topics.CLOCK] = 2               # the recorder's raw subscription and its sim-time clock
         rec_topics = physical + [topics.CLOCK, topics.STATUS, topics.DIAGNOSTICS, topics.DAQ_CRANK, topics.DAQ_TIME,
                                  topics.DAQ_CYCLE, topics.ANALYSER_RATES, topics.ANALYSER_CYCLE]
-        extra.insert(0, ([py, "-m", "bench_nodes.recorder", "--out", str(bag), "--use-sim-time", "--topics", *rec_topics,
+        extra.insert(0, ([py, "-m", "bench_nodes", "recorder", "--out", str(bag), "--use-sim-time", "--topics", *rec_topics,
                           *sum((["--meta", f"{k}={v}"] for k, v in meta.items()), [])], "recorder"))
     print(f"bench up: graph of {len(launcher.PHYSICS_NODES)} physics nodes + {len(extra)} for {n_cycles} cycles "
           f"(K = {sc.block_deg} deg){' -> ' + str(bag) if record else ''}", file=sys.stderr)

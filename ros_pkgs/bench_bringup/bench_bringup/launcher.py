@@ -74,7 +74,7 @@ def node_ros_args(name: str, params: dict) -> list[str]:
 
 
 def node_command(kind: str, name: str, params: dict) -> list[str]:
-    return [sys.executable, "-m", "bench_nodes.run", kind] + node_ros_args(name, params)
+    return [sys.executable, "-m", "bench_nodes", kind] + node_ros_args(name, params)
 
 
 def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] | None = None,
@@ -108,7 +108,7 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
     if single_process:
         plan_file = log_dir / "single_process_plan.json"
         plan_file.write_text(json.dumps([[kind, node_ros_args(name, p)] for kind, name, p in plan]))
-        start("physics", [sys.executable, "-m", "bench_nodes.run_all", str(plan_file)])
+        start("physics", [sys.executable, "-m", "bench_nodes", "physics_all", str(plan_file)])
     else:
         for kind, name, p in plan:
             start(name, node_command(kind, name, p))

@@ -107,11 +107,8 @@ class AnalyserNode(Node):
 
 
 def main(argv=None) -> int:
-    rclpy.init(args=argv if argv is not None else sys.argv,
+    rclpy.init(args=["analyser", *(sys.argv[1:] if argv is None else argv)],
                signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     node = AnalyserNode()
     return spin_observer(node)
 
-
-if __name__ == "__main__":
-    sys.exit(main())

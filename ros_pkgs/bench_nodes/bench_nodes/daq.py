@@ -129,7 +129,7 @@ class DaqNode(Node):
 
 
 def main(argv=None) -> int:
-    rclpy.init(args=argv if argv is not None else sys.argv,
+    rclpy.init(args=["daq", *(sys.argv[1:] if argv is None else argv)],
                signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     try:
         node = DaqNode()
@@ -139,6 +139,3 @@ def main(argv=None) -> int:
         return 2
     return spin_observer(node)
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -182,6 +182,3 @@ def main(argv: list[str] | None = None) -> int:
         print(f"player: error: {exc}", file=sys.stderr)
         return 2
 
-
-if __name__ == "__main__":
-    sys.exit(main())

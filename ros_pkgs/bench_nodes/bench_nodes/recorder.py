@@ -205,6 +205,3 @@ def main(argv: list[str] | None = None) -> int:
                          list(sys.argv[1:] if argv is None else argv))
     return run(args)
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,6 +1,6 @@
-"""Run one bench node in this process: ``python -m bench_nodes.run KIND [--ros-args ...]``.
-
-KIND is cylinder, fuel_pump, dyno or turbocharger. Exit code 0 at the end of the run, 3 on a lock-step
+"""Run one physics node in this process: the ``cylinder``, ``fuel_pump``, ``dyno`` and ``turbocharger``
+executables (``ros2 run bench_nodes cylinder --ros-args -p index:=3``; ``python -m bench_nodes cylinder ...``).
+ Exit code 0 at the end of the run, 3 on a lock-step
 fault (the message names the topic and partner), 2 on bad parameters.
 """
 from __future__ import annotations
@@ -28,21 +28,34 @@ def node_class(kind: str):
     return cls
 
 
-def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv if argv is None else argv)
-    args = rclpy.utilities.remove_ros_args(argv)
-    if len(args) < 2:
-        print("usage: python -m bench_nodes.run KIND [--ros-args ...]", file=sys.stderr)
-        return 2
+def cylinder(argv: list[str] | None = None) -> int:
+    return run_physics_node("cylinder", argv)
+
+
+def fuel_pump(argv: list[str] | None = None) -> int:
+    return run_physics_node("fuel_pump", argv)
+
+
+def dyno(argv: list[str] | None = None) -> int:
+    return run_physics_node("dyno", argv)
+
+
+def turbocharger(argv: list[str] | None = None) -> int:
+    return run_physics_node("turbocharger", argv)
+
+
+def run_physics_node(kind: str, argv: list[str] | None = None) -> int:
+    """Spin one physics node of ``kind`` until its run ends; ``argv`` = sys.argv without the program name."""
+    argv = [kind] + list(sys.argv[1:] if argv is None else argv)
     # our own signal handling: Ctrl-C / SIGTERM end the spin loop, the node flushes and exits 130
     rclpy.init(args=argv, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     stop = []
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.append(1))
     try:
-        node = node_class(args[1])()
+        node = node_class(kind)()
     except (ValueError, FileNotFoundError) as exc:
-        print(f"{args[1]}: error: {exc}", file=sys.stderr)
+        print(f"{kind}: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
     from bench_msgs.msg import BenchStatus
@@ -50,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
     from bench_wire import topics
     from bench_wire.qos import LATCHED
 
-    if args[1] != "dyno":
+    if kind != "dyno":
         node.follow_bench_status(topics.STATUS, BenchStatus, LATCHED)
     code = 0
     try:
@@ -74,7 +87,3 @@ def main(argv: list[str] | None = None) -> int:
         node.destroy_node()
         rclpy.try_shutdown()
     return 130 if stop and code == 0 else code
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,6 +1,6 @@
 """Run every physics node of the bench in THIS process on one executor (``bench up --single-process``).
 
-``python -m bench_nodes.run_all PLAN.json``: the plan is the launcher's list of [kind, ros-args] pairs,
+``python -m bench_nodes physics_all PLAN.json``: the plan is the launcher's list of [kind, ros-args] pairs,
 the same arguments the separate processes would get. Exit code 0 when every node finished its blocks,
 3 when one reported a lock-step fault.
 """
@@ -17,8 +17,8 @@ from bench_nodes.run import node_class
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv if argv is None else argv)
-    plan = json.loads(open(argv[1]).read())
+    argv = list(sys.argv[1:] if argv is None else argv)
+    plan = json.loads(open(argv[0]).read())
     rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     stop = []
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -58,7 +58,3 @@ def main(argv: list[str] | None = None) -> int:
             n.destroy_node()
         rclpy.try_shutdown()
     return 130 if stop and code == 0 else code
-
-
-if __name__ == "__main__":
-    sys.exit(main())
