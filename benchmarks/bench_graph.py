@@ -42,21 +42,15 @@ def in_process_rtf(plant, cycles: int) -> tuple[float, float]:
 
 
 def graph_wall(plant, cycles: int, record: bool, tmp: Path, single: bool = False) -> tuple[float, float, float]:
-    from bench_bringup import launcher
-    from bench_wire import topics
+    from bench_bringup import graph, launcher
     from sim_core.run import snapshot
 
     run_dir = Path(tempfile.mkdtemp(dir=tmp))
     snap = snapshot.save(snapshot.take(plant), run_dir / "snapshot.pkl")
     n_blocks = cycles * 720 // plant.K
-    extra, observers = [], {}
-    if record:
-        physical = [topics.SHAFT, topics.BRAKE, topics.AIRPATH, topics.PUMP, *topics.CYLINDERS]
-        observers = {t: 1 for t in physical}
-        extra = [([sys.executable, "-m", "bench_nodes", "recorder", "--out", str(run_dir / "bag"), "--use-sim-time",
-                   "--topics", *physical, topics.CLOCK], "recorder")]
-    run = launcher.launch_graph(snap, n_blocks, observers=observers, extra=extra, log_dir=run_dir,
-                                single_process=single)
+    nodes = graph.physics_nodes() + ([graph.recorder_node([])] if record else [])
+    recording = launcher.Recording(run_dir / "bag", {}) if record else None
+    run = launcher.launch_graph(nodes, snap, n_blocks, recording=recording, log_dir=run_dir, single_process=single)
     if not run.ok:
         raise RuntimeError({n: run.stderr[n][-500:] for n, rc in run.returncodes.items() if rc})
     log = run.stderr["physics" if single else "dyno"]

@@ -55,7 +55,7 @@ def node_threads() -> dict[tuple[str, str], float]:
 def main() -> None:
     import bench_graph
 
-    from bench_bringup import launcher
+    from bench_bringup import graph, launcher
     from sim_core.run import snapshot
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -77,7 +77,7 @@ def main() -> None:
         snap = snapshot.save(snapshot.take(plant), Path(tmp) / "snapshot.pkl")
         sampler = threading.Thread(target=sample)
         sampler.start()
-        run = launcher.launch_graph(snap, n_blocks, observers={}, extra=[], log_dir=Path(tmp))
+        run = launcher.launch_graph(graph.physics_nodes(), snap, n_blocks, log_dir=Path(tmp))
         sampler.join()
     if not run.ok or "b" not in samples:
         raise SystemExit("the graph run failed or ended before the sampling window")

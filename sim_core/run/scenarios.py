@@ -277,9 +277,23 @@ def run_transient(plant: Plant, sc: Scenario, progress: ProgressFn | None = None
     return res
 
 
-def run_scenario(loaded: LoadedScenario, progress: ProgressFn | None = None,
-                 components: PlantComponents | None = None) -> RunResult:
-    t_wall = time.perf_counter()
+@dataclass
+class InitialState:
+    """The scenario's steady state made an equilibrium of the free shaft + governor (see the module docstring):
+    the first half of every run, in-process or on the node graph."""
+
+    plant: Plant
+    converged: bool
+    steady_cycles: int
+    residual: float
+    last_cycle: dict
+    equilibrium: dict
+    notes: list
+
+
+def solve_initial_state(loaded: LoadedScenario, progress: ProgressFn | None = None,
+                        components: PlantComponents | None = None) -> InitialState:
+    """Build the plant, run the steady state and set the free equilibrium (the speed hold is still on)."""
     sc = loaded.scenario
     plant = build_plant(loaded.engine, sc, components)
     converged, n, res, last = run_steady(plant, sc, progress)
@@ -291,7 +305,22 @@ def run_scenario(loaded: LoadedScenario, progress: ProgressFn | None = None,
                           f"in {n} cycles (residual {res:.3g}) and ended without brake torque "
                           f"({last['torque_nm']:.1f} N m); with block_deg = {sc.block_deg!r} try a smaller block")
     eq = set_free_equilibrium(plant, sc, last)
-    result = RunResult(loaded, plant, converged, n, res, dict(last), eq, notes=notes)
+    return InitialState(plant, converged, n, res, last, eq, notes)
+
+
+def run_cycles_after_start(sc: Scenario) -> int:
+    """Engine cycles a run goes on after its initial state: the ramp's start and transient, or min_cycles."""
+    return (sc.ramp_start_cycle + sc.transient_cycles) if sc.kind == "load_ramp" else sc.min_cycles
+
+
+def run_scenario(loaded: LoadedScenario, progress: ProgressFn | None = None,
+                 components: PlantComponents | None = None) -> RunResult:
+    t_wall = time.perf_counter()
+    sc = loaded.scenario
+    start = solve_initial_state(loaded, progress, components)
+    plant = start.plant
+    result = RunResult(loaded, plant, start.converged, start.steady_cycles, start.residual, dict(start.last_cycle),
+                       start.equilibrium, notes=start.notes)
     if sc.kind == "load_ramp":
         result.transient_from_cycle = len(plant.cycles)
         result.final_residual = run_transient(plant, sc, progress)
@@ -299,9 +328,6 @@ def run_scenario(loaded: LoadedScenario, progress: ProgressFn | None = None,
     return result
 
 
-def run_file(path, overrides=(), progress: ProgressFn | None = None) -> RunResult:
-    return run_scenario(load_scenario(path, overrides), progress)
-
-
-__all__ = ["RunResult", "run_scenario", "run_file", "run_steady", "run_transient", "set_free_equilibrium",
-           "build_plant", "build_components", "cycle_residual", "load_scenario"]
+__all__ = ["RunResult", "InitialState", "run_scenario", "solve_initial_state", "run_cycles_after_start", "run_steady",
+           "run_transient", "set_free_equilibrium", "build_plant", "build_components", "cycle_residual",
+           "load_scenario"]

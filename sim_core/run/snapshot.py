@@ -18,10 +18,13 @@ class PlantSnapshot:
     next_block: int         # k, the index of the next block
     block_deg: int          # K
     meta: dict              # scenario name, config hash, what was done before the snapshot
+    engine: object = None   # sim_core.run.engine_config.EngineConfig the plant was built from (DAQ geometry, brake)
+    ramp: object = None     # sim_core.run.scenarios.RampCommand of a load-ramp scenario, else None
+    run_blocks: int = 0     # blocks the scenario runs on from the snapshot (0 = until stopped)
 
 
-def take(plant, meta: dict | None = None) -> PlantSnapshot:
-    return PlantSnapshot(plant.c, plant.prev, plant.k, plant.K, dict(meta or {}))
+def take(plant, meta: dict | None = None, engine=None, ramp=None, run_blocks: int = 0) -> PlantSnapshot:
+    return PlantSnapshot(plant.c, plant.prev, plant.k, plant.K, dict(meta or {}), engine, ramp, int(run_blocks))
 
 
 def save(snapshot: PlantSnapshot, path: str | Path) -> Path:

@@ -270,3 +270,29 @@ def test_ctrl_c_stops_every_node_cleanly_and_closes_the_bag(tmp_path):
 
     shaft = read_topics(bag_dir, [topics.SHAFT])[topics.SHAFT]
     assert [m.header.block_index for m in shaft] == list(range(len(shaft)))
+
+
+def test_set_overrides_reach_the_daq_and_the_status_names_the_scenario(tmp_path):
+    """`--set engine.bore_m` reaches /daq/cycle (the daq reads the engine of the run's initial state, not
+    config/engine.yaml), BenchStatus names the scenario, and no status field is NaN."""
+    from bench_bringup.report import read_topics
+    from sim_core.run.scenario_config import load_scenario
+
+    out = tmp_path / "bore_bag"
+    proc = bench("up", SCENARIO, "--set", "engine.bore_m=0.150", "--cycles", "2", "--no-ramp", "--out", str(out),
+                 "-q")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    vd = load_scenario(SCENARIO, ["engine.bore_m=0.150"]).engine.engine.swept_volume_m3
+    vd_default = load_scenario(SCENARIO).engine.engine.swept_volume_m3
+    assert vd / vd_default > 1.1
+    got = read_topics(out, [topics.DAQ_CYCLE, topics.STATUS])
+    cycles, statuses = got[topics.DAQ_CYCLE], got[topics.STATUS]
+    assert len(cycles) == 2 and statuses
+    for c in cycles:  # bmep = 4 pi T / (6 V_d): the daq used the overridden swept volume
+        assert math.isclose(c.bmep_bar * 1e5 * 6 * vd, c.torque_nm * 4 * math.pi, rel_tol=1e-9), (c.bmep_bar, c.torque_nm)
+    for s in statuses:
+        assert s.scenario == "load_ramp"
+        for name in ("speed_rpm", "load_pct", "target_load_pct"):
+            assert math.isfinite(getattr(s, name)), (name, s)
+    # without a ramp the target is the load the brake was set to in the warm-up (10 %)
+    assert abs(statuses[0].target_load_pct - statuses[-1].load_pct) < 1.0

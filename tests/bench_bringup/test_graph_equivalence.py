@@ -36,6 +36,7 @@ def _assert_record_equal(got, want, where):
 
 @pytest.mark.parametrize("block_deg, cycles, single", [(10, 5, False), (1, 5, False), (10, 2, True)])
 def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
+    from bench_bringup import graph
     from bench_bringup.launcher import launch_graph
     from sim_core.run import snapshot
 
@@ -45,16 +46,12 @@ def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
     n_blocks = cycles * 720 // block_deg
     outs = [reference.step() for _ in range(n_blocks)]
     # the analyser node runs in the graph too; it holds its output until our observer listens
-    analyser = ([sys.executable, "-m", "bench_nodes", "analyser", "--ros-args", "-p",
-                 f"expected_subscribers:=['{topics.ANALYSER_RATES}=1']"], "analyser")
-    observers = dict(GraphObserver.observers)
-    for t in topics.CYLINDERS:
-        observers[t] += 1
+    nodes = graph.physics_nodes() + [n for n in graph.observer_nodes() if n.name == "analyser"]
     rclpy.init()
     try:
         with GraphObserver() as obs:
-            run = launch_graph(snap_path, n_blocks, observers=observers, log_dir=tmp_path,
-                               single_process=single, extra=[analyser])
+            run = launch_graph(nodes, snap_path, n_blocks, external=GraphObserver.subscriptions, log_dir=tmp_path,
+                               single_process=single)
     finally:
         rclpy.shutdown()
     assert run.ok, {n: (rc, run.stderr[n][-2000:]) for n, rc in run.returncodes.items() if rc}

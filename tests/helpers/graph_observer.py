@@ -27,8 +27,8 @@ class GraphObserver:
         self._stop = threading.Event()
         self.thread = threading.Thread(target=self._spin, daemon=True)
 
-    # one subscriber on each lock-step topic, for launch_graph(observers=...)
-    observers = {t: 1 for t in TYPES if t not in (topics.BRAKE, topics.ANALYSER_RATES)}
+    # one subscriber on each topic it records, for launch_graph(external=...)
+    subscriptions = {t: 1 for t in TYPES}
 
     @property
     def msgs(self) -> dict:

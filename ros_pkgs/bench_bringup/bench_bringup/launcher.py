@@ -1,8 +1,10 @@
-"""Bring the bench graph up (there is no `ros2 launch` here): every node in its own process, or all in one.
+"""Supervise the bench graph of ``bench up``: start the nodes of a graph spec (bench_bringup.graph), each in
+its own process (or the physics in one), watch them, stop them in dependency order.
 
-The graph continues a plant snapshot (sim_core.run.snapshot) for a given number of blocks. Parameters come
-from config/nodes.yaml (ros__parameters form) plus the per-run values. Ctrl-C (SIGINT) or SIGTERM stops
+The graph continues a plant snapshot (sim_core.run.initial_state) for a given number of blocks. Parameters
+come from config/nodes.yaml (ros__parameters form) plus the per-run values. Ctrl-C (SIGINT) or SIGTERM stops
 every child cleanly; a child that dies takes the run down with the partners' diagnostics naming it.
+(``ros2 launch bench_bringup bench.launch.py`` starts the same spec through launch_ros.)
 """
 from __future__ import annotations
 
@@ -15,38 +17,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from bench_wire import topics
+from bench_bringup import graph
+from bench_bringup.graph import NodeSpec
 from sim_core.config import CONFIG_DIR
-
-PHYSICS_NODES = [("dyno", "dyno", {}), ("fuel_pump", "fuel_pump", {}), ("turbocharger", "turbocharger", {})] + [
-    ("cylinder", f"cylinder_{i}", {"index": i}) for i in range(1, 7)]
-
-# Which physics nodes subscribe to which lock-step topic (the Jacobi schedule of docs/components.md), and
-# to the dyno's /clock (use_sim_time in config/nodes.yaml) and /bench/status (nodes.run follows it): a node
-# starts publishing once all of them and the observers subscribed, so that a recording misses nothing.
-_FOLLOWERS = [name for _, name, _ in PHYSICS_NODES if name != "dyno"]
-SUBSCRIBERS = {
-    topics.SHAFT: ["fuel_pump", "turbocharger"] + [f"cylinder_{i}" for i in range(1, 7)],
-    topics.AIRPATH: [f"cylinder_{i}" for i in range(1, 7)],
-    topics.PUMP: [f"cylinder_{i}" for i in range(1, 7)],
-    **{t: ["dyno", "turbocharger"] for t in topics.CYLINDERS},
-    topics.CLOCK: _FOLLOWERS,
-    topics.STATUS: _FOLLOWERS,
-}
-PUBLISHER = {topics.SHAFT: "dyno", topics.AIRPATH: "turbocharger", topics.PUMP: "fuel_pump",
-             **{t: f"cylinder_{i}" for i, t in enumerate(topics.CYLINDERS, 1)},
-             topics.CLOCK: "dyno", topics.STATUS: "dyno"}
-
-
-def expected_subscribers(node_name: str, observers: dict[str, int]) -> list[str]:
-    """'topic=count' for every topic of PUBLISHER that ``node_name`` publishes: the physics subscribers
-    plus ``observers`` (recorder, analyser, daq, console: how many subscribe to each topic)."""
-    out = []
-    for topic, publisher in PUBLISHER.items():
-        if publisher == node_name:
-            out.append(f"{topic}={len(SUBSCRIBERS[topic]) + observers.get(topic, 0)}")
-    return out
-
 
 @dataclass
 class GraphRun:
@@ -58,6 +31,14 @@ class GraphRun:
     @property
     def ok(self) -> bool:
         return all(rc == 0 for rc in self.returncodes.values())
+
+
+@dataclass(frozen=True)
+class Recording:
+    """Where the recorder writes (``bag``) and the run metadata it stores (``meta``, in order)."""
+
+    bag: Path
+    meta: dict
 
 
 def _param_args(params: dict) -> list[str]:
@@ -73,18 +54,39 @@ def node_ros_args(name: str, params: dict) -> list[str]:
     return ["--ros-args", "-r", f"__node:={name}", "--params-file", str(CONFIG_DIR / "nodes.yaml")] + _param_args(params)
 
 
-def node_command(kind: str, name: str, params: dict) -> list[str]:
-    return [sys.executable, "-m", "bench_nodes", kind] + node_ros_args(name, params)
+def node_parameters(node: NodeSpec, nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int,
+                    external: dict[str, int] | None = None) -> dict:
+    """The ROS parameters of ``node`` in this run: its own, the start gate (subscriber counts of the spec plus
+    ``external`` subscribers, e.g. a test's observer) and, for physics and the daq, the snapshot."""
+    params = dict(node.parameters)
+    if node.role == "physics":
+        params.update(snapshot=str(snapshot_path), stop_after_blocks=n_blocks)
+    elif node.executable == "daq":
+        params.update(snapshot=str(snapshot_path))
+    counts = graph.subscriber_counts(nodes)
+    for topic, n in (external or {}).items():
+        counts[topic] += n
+    params["expected_subscribers"] = [f"{t}={counts[t]}" for t in node.publishes] or [""]
+    return params
 
 
-def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] | None = None,
-                 extra: list[tuple[list[str], str]] = (), timeout_s: float = 3600.0,
-                 log_dir: Path | None = None, on_tick=None, single_process: bool = False) -> GraphRun:
-    """Run the physics graph (each node its own process) for ``n_blocks``; ``extra`` = further
-    (command, name) processes started first (recorder, analyser, daq) and stopped when physics ends;
-    ``on_tick()`` is called every 50 ms while the graph runs (progress, commands). ``single_process`` runs
-    the physics nodes in one process on one executor (bench_nodes.run_all) instead of one each."""
-    observers = observers or {}
+def node_command(node: NodeSpec, params: dict, arguments: list[str] = ()) -> list[str]:
+    """``python -m <package> <executable> [arguments] --ros-args ...`` (= ``ros2 run`` of the registered one)."""
+    return [sys.executable, "-m", node.package, node.executable, *arguments] + node_ros_args(node.name, params)
+
+
+def recorder_arguments(nodes: list[NodeSpec], recording: Recording) -> list[str]:
+    meta = [a for k, v in recording.meta.items() for a in ("--meta", f"{k}={v}")]
+    return ["--out", str(recording.bag), "--use-sim-time", "--topics", *graph.recorded_topics(nodes), *meta]
+
+
+def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, recording: Recording | None = None,
+                 external: dict[str, int] | None = None, timeout_s: float = 3600.0, log_dir: Path | None = None,
+                 on_tick=None, single_process: bool = False) -> GraphRun:
+    """Run graph ``nodes`` from the snapshot for ``n_blocks``: the recorder first, then the observers, then the
+    physics (each its own process, or with ``single_process`` all physics in one on one executor,
+    bench_nodes.run_all); ``on_tick()`` is called every 50 ms while the graph runs (progress, commands).
+    The console (role console) is the caller's own node: only counted, not started."""
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     log_dir = Path(log_dir or snapshot_path.parent)
@@ -97,23 +99,20 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
         procs[name] = subprocess.Popen(cmd, env=env, stdout=logs[name], stderr=subprocess.STDOUT,
                                        start_new_session=True)
 
-    extra = list(extra)
-    for cmd, name in extra:
-        start(name, cmd)
-    plan = []
-    for kind, name, params in PHYSICS_NODES:
-        p = dict(params, snapshot=str(snapshot_path), stop_after_blocks=n_blocks,
-                 expected_subscribers=expected_subscribers(name, observers) or [""])
-        plan.append((kind, name, p))
+    support = [n for n in nodes if n.role == "recorder"] + [n for n in nodes if n.role == "observer"]
+    for node in support:
+        args = recorder_arguments(nodes, recording) if node.role == "recorder" else []
+        start(node.name, node_command(node, node_parameters(node, nodes, snapshot_path, n_blocks, external), args))
+    plan = [(n, node_parameters(n, nodes, snapshot_path, n_blocks, external)) for n in nodes if n.role == "physics"]
     if single_process:
         plan_file = log_dir / "single_process_plan.json"
-        plan_file.write_text(json.dumps([[kind, node_ros_args(name, p)] for kind, name, p in plan]))
+        plan_file.write_text(json.dumps([[n.executable, node_ros_args(n.name, p)] for n, p in plan]))
         start("physics", [sys.executable, "-m", "bench_nodes", "physics_all", str(plan_file)])
     else:
-        for kind, name, p in plan:
-            start(name, node_command(kind, name, p))
-
-    physics_names = [n for n in procs if n not in {name for _, name in extra}]
+        for node, params in plan:
+            start(node.name, node_command(node, params))
+    support_names = [n.name for n in support]
+    physics_names = [n for n in procs if n not in support_names]
 
     def stop(names, wait_s: float) -> None:
         for name in names:
@@ -138,10 +137,10 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
     for s in previous:
         signal.signal(s, on_signal)
     try:
-        physics = ["physics"] if single_process else [name for _, name, _ in PHYSICS_NODES]
+        physics = ["physics"] if single_process else [n.name for n, _ in plan]
         deadline = t0 + timeout_s
         while any(procs[n].poll() is None for n in physics) and time.monotonic() < deadline and not interrupted:
-            dead = [n for _, n in extra if procs[n].poll() not in (None, 0)]
+            dead = [n for n in support_names if procs[n].poll() not in (None, 0)]
             if dead:  # an observer died (bad parameters, a crash): the physics would wait for it in vain
                 print(f"launcher: {', '.join(dead)} exited early; stopping the graph", file=sys.stderr)
                 break
@@ -159,7 +158,7 @@ def launch_graph(snapshot_path: Path, n_blocks: int, observers: dict[str, int] |
         # Stop in dependency order, also after an error here: physics first, then the observers in reverse
         # start order (analyser and daq drain their backlog and flush it to the recorder), the recorder last.
         stop(physics_names, 30.0)
-        for _, name in reversed(extra):
+        for name in reversed(support_names):
             stop([name], 150.0)
         for s, handler in previous.items():
             signal.signal(s, handler)

@@ -8,18 +8,14 @@ Not part of the lock-step: it keeps up through the reliable keep-all QoS of the 
 from __future__ import annotations
 
 import dataclasses
-import sys
 
 import numpy as np
-import rclpy
 from bench_msgs.msg import AvailabilityCycle, AvailabilityRates, AvailabilityTerms, CylinderState
-from rclpy.node import Node
 
-from bench_nodes.lockstep import GatedPublisher, expected_counts, spin_observer
+from bench_nodes.observer import ObserverNode, run_observer
 from bench_wire import convert, topics
 from bench_wire.codec import RecordCodec
 from bench_wire.header import read_header
-from bench_wire.qos import LOCKSTEP_QOS
 from sim_core.records import CylinderOutput
 from sim_core.second_law.availability import AvailabilityAnalyser
 
@@ -69,24 +65,19 @@ def cycle_msg(result, stamp) -> AvailabilityCycle:
     return msg
 
 
-class AnalyserNode(Node):
+class AnalyserNode(ObserverNode):
+    """The second-law analyser (docs/second_law.md, paper Eqs. 7-20) of every cylinder and chamber, per block."""
+
     def __init__(self, **kwargs) -> None:
         super().__init__("analyser", **kwargs)
-        self.messages_handled = 0
         self.analysers = {i: AvailabilityAnalyser() for i in range(1, 7)}
-        expected = expected_counts(self)
-        self.rates_pub = GatedPublisher(self.create_publisher(AvailabilityRates, topics.ANALYSER_RATES, LOCKSTEP_QOS),
-                                     expected.get(topics.ANALYSER_RATES, 0))
-        self.cycle_pub = GatedPublisher(self.create_publisher(AvailabilityCycle, topics.ANALYSER_CYCLE, LOCKSTEP_QOS),
-                                     expected.get(topics.ANALYSER_CYCLE, 0))
-        self.create_timer(0.1, lambda: [g.poll() for g in (self.rates_pub, self.cycle_pub)])
+        self.rates_pub = self.gated_publisher(AvailabilityRates, topics.ANALYSER_RATES)
+        self.cycle_pub = self.gated_publisher(AvailabilityCycle, topics.ANALYSER_CYCLE)
         self.codec = RecordCodec(CylinderOutput, CylinderState)
         for i, topic in enumerate(topics.CYLINDERS, 1):
-            self.create_subscription(CylinderState, topic, lambda raw, i=i: self.on_block(i, raw), LOCKSTEP_QOS,
-                                     raw=True)
+            self.subscribe_raw(CylinderState, topic, lambda raw, i=i: self.on_block(i, raw))
 
     def on_block(self, index: int, raw: bytes) -> None:
-        self.messages_handled += 1
         record = self.codec.decode(raw)
         header = read_header(raw)
         if header.block_index == 0:
@@ -106,9 +97,6 @@ class AnalyserNode(Node):
             self.cycle_pub.publish(cycle_msg(result, stamp))
 
 
-def main(argv=None) -> int:
-    rclpy.init(args=["analyser", *(sys.argv[1:] if argv is None else argv)],
-               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-    node = AnalyserNode()
-    return spin_observer(node)
+def main(argv: list[str] | None = None) -> int:
+    return run_observer("analyser", AnalyserNode, argv)
 

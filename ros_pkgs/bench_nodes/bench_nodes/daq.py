@@ -7,9 +7,7 @@ test-bed summary (/daq/cycle, sim_core.measures.cycle_summary) computed from the
 """
 from __future__ import annotations
 
-import sys
 
-import rclpy
 from bench_msgs.msg import (
     AirPathState,
     BrakeState,
@@ -20,31 +18,35 @@ from bench_msgs.msg import (
     PumpState,
     ShaftState,
 )
-from rclpy.node import Node
 
 from bench_nodes.daq_drivers import load_driver
-from bench_nodes.lockstep import GatedPublisher, expected_counts, spin_observer
+from bench_nodes.observer import ObserverNode, run_observer
 from bench_wire import convert, topics
 from bench_wire.codec import RecordCodec
 from bench_wire.header import read_header
-from bench_wire.qos import LOCKSTEP_QOS
 from sim_core.drivetrain.dyno import Dyno
 from sim_core.measures.cycle_summary import summarize_cycle
 from sim_core.records import AirPathOutput, CylinderOutput, PumpOutput, ShaftOutput
-from sim_core.run.engine_config import EngineConfig
+from sim_core.run import snapshot as snapshots
+from sim_core.run.engine_config import DEFAULT_ENGINE_FILE, EngineConfig
 
 PARTS = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.PUMP: PumpState, topics.AIRPATH: AirPathState,
          **{t: CylinderState for t in topics.CYLINDERS}}
 
 
-class DaqNode(Node):
+class DaqNode(ObserverNode):
+    """The bench's data acquisition: sensors (a driver) on the physical topics, the per-cycle test-bed summary.
+
+    The engine geometry (swept volume) and the brake's full-load curve (load %) come from the run's initial
+    state (parameter ``snapshot``, so ``--set`` overrides reach /daq/cycle), else from ``engine_file``."""
+
     def __init__(self, **kwargs) -> None:
         super().__init__("daq", **kwargs)
-        self.messages_handled = 0
         self.declare_parameter("driver", "sim")
         self.declare_parameter("file", "")
-        self.declare_parameter("engine_file", "config/engine.yaml")
-        engine = EngineConfig.load(self.get_parameter("engine_file").value)
+        self.declare_parameter("snapshot", "")
+        self.declare_parameter("engine_file", str(DEFAULT_ENGINE_FILE))
+        engine = self._engine()
         self.swept_volume_m3 = engine.engine.swept_volume_m3
         self._brake = Dyno(engine.dyno, 100.0)   # only its load % conversion (full-load torque curve)
         self._cycle_blocks: list = []
@@ -53,22 +55,25 @@ class DaqNode(Node):
         self.driver = load_driver(str(self.get_parameter("driver").value))
         self.driver.configure({"file": self.get_parameter("file").value})
         self.driver.start()
-        expected = expected_counts(self)
-        self.crank_pub = GatedPublisher(self.create_publisher(DaqCrankChannels, topics.DAQ_CRANK, LOCKSTEP_QOS),
-                                     expected.get(topics.DAQ_CRANK, 0))
-        self.time_pub = GatedPublisher(self.create_publisher(DaqTimeChannels, topics.DAQ_TIME, LOCKSTEP_QOS),
-                                     expected.get(topics.DAQ_TIME, 0))
-        self.cycle_pub = GatedPublisher(self.create_publisher(CycleSummary, topics.DAQ_CYCLE, LOCKSTEP_QOS),
-                                        expected.get(topics.DAQ_CYCLE, 0))
+        self.crank_pub = self.gated_publisher(DaqCrankChannels, topics.DAQ_CRANK)
+        self.time_pub = self.gated_publisher(DaqTimeChannels, topics.DAQ_TIME)
+        self.cycle_pub = self.gated_publisher(CycleSummary, topics.DAQ_CYCLE)
         self.blocks: dict[int, dict] = {}
-        self.create_timer(0.1, lambda: [g.poll() for g in (self.crank_pub, self.time_pub, self.cycle_pub)])
         self.codecs = {"shaft": RecordCodec(ShaftOutput, ShaftState, BrakeState), "pump": RecordCodec(PumpOutput, PumpState),
                        "air": RecordCodec(AirPathOutput, AirPathState), "cyl": RecordCodec(CylinderOutput, CylinderState)}
         for topic, cls in PARTS.items():
-            self.create_subscription(cls, topic, lambda raw, t=topic: self.on_part(t, raw), LOCKSTEP_QOS, raw=True)
+            self.subscribe_raw(cls, topic, lambda raw, t=topic: self.on_part(t, raw))
+
+    def _engine(self) -> EngineConfig:
+        path = self.get_parameter("snapshot").value
+        if path:
+            engine = snapshots.load(path).engine
+            if engine is None:
+                raise ValueError(f"snapshot = {path!r}: carries no engine configuration (made by an older bench)")
+            return engine
+        return EngineConfig.load(self.get_parameter("engine_file").value)
 
     def on_part(self, topic: str, raw: bytes) -> None:
-        self.messages_handled += 1
         header = read_header(raw)
         b = header.block_index
         parts = self.blocks.setdefault(b, {})
@@ -128,14 +133,6 @@ class DaqNode(Node):
         return super().destroy_node()
 
 
-def main(argv=None) -> int:
-    rclpy.init(args=["daq", *(sys.argv[1:] if argv is None else argv)],
-               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-    try:
-        node = DaqNode()
-    except ValueError as exc:
-        print(f"daq: error: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    return spin_observer(node)
+def main(argv: list[str] | None = None) -> int:
+    return run_observer("daq", DaqNode, argv)
 

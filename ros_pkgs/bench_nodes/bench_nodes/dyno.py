@@ -54,7 +54,6 @@ def ramp_refusal(target_load_pct: float, duration_s: float, start_time_s: float 
 class DynoNode(PhysicsNode):
     def __init__(self, **kwargs) -> None:
         super().__init__("dyno", **kwargs)
-        self.declare_parameter("scenario", "")
         self.dyno = self.snap.components.dyno
         self.codec = RecordCodec(ShaftOutput, ShaftState, BrakeState)
         self.cyl = RecordCodec(CylinderOutput, CylinderState)
@@ -77,7 +76,11 @@ class DynoNode(PhysicsNode):
         self._next_clock_s = -math.inf
         self._status_sent = None       # (state, target) of the last status published
         self.state = "RUNNING"
-        self.target_load_pct = math.nan
+        # until a ramp sets one, the target is the load the brake is set to (the snapshot's last record may
+        # predate k_L being set at the end of the warm-up: read the lever instead)
+        w0 = float(self.snap.prev.shaft.speed_rad_s[-1])
+        k0 = self.dyno.load_coefficient(self.dyno.lever_at(self.start_time_s))
+        self.target_load_pct = 100.0 * float(self.dyno.load_fraction(k0, w0))
         self._pending_ramp = None      # (goal handle, RampCommand) to install at the next block
         self._active = None            # (goal handle, start time, end time, target %)
         self._ramp_complete = False
@@ -107,13 +110,13 @@ class DynoNode(PhysicsNode):
         return msgs
 
     def _status_key(self) -> tuple:
-        return self.state, None if math.isnan(self.target_load_pct) else self.target_load_pct
+        return self.state, self.target_load_pct
 
     def _status(self, shaft, block_index: int) -> BenchStatus:
         w = float(shaft.speed_rad_s[-1])
         self._status_sent = self._status_key()
         return BenchStatus(stamp=convert.time_msg(float(shaft.time_s[-1])), state=self.state,
-                           scenario=str(self.get_parameter("scenario").value), block_index=block_index,
+                           scenario=str(self.snap.meta.get("scenario", "")), block_index=block_index,
                            speed_rpm=w * RPM_PER_RAD_S,
                            load_pct=self._load_pct(shaft),
                            target_load_pct=self.target_load_pct, message="")
@@ -170,8 +173,7 @@ class DynoNode(PhysicsNode):
         goal = handle.request
         result = LoadRamp.Result()
         refusal = ramp_refusal(goal.target_load_pct, goal.duration_s, goal.start_time_s, goal.reference_speed_rpm)
-        cmd = RampCommand(float(goal.target_load_pct), float(goal.duration_s), float(goal.start_time_s),
-                          float(goal.reference_speed_rpm))
+        cmd = convert.ramp_command(goal)
         if not refusal:
             at = self._with_speed(cmd)
             try:

@@ -252,39 +252,6 @@ def spin_until_done(node: LockstepNode, executor=None, extra_nodes=(), stop=lamb
         raise node.error
 
 
-class GatedPublisher:
-    """A publisher that holds its messages until ``expected`` subscribers are matched (then keeps order),
-    for the observer nodes (analyser, daq) whose first outputs the recorder must not miss."""
-
-    def __init__(self, publisher, expected: int) -> None:
-        self.publisher = publisher
-        self.expected = int(expected)
-        self._queue: list | None = [] if self.expected > 0 else None
-
-    def publish(self, msg) -> None:
-        if self._queue is None:
-            publish_blocking(self.publisher, msg)
-            return
-        self._queue.append(msg)
-        self.poll()
-
-    def poll(self) -> None:
-        if self._queue is not None and self.publisher.get_subscription_count() >= self.expected:
-            queue, self._queue = self._queue, None
-            for msg in queue:
-                publish_blocking(self.publisher, msg)
-
-
-def expected_counts(node: Node) -> dict[str, int]:
-    """The 'topic=count' entries of parameter expected_subscribers (declared here if needed)."""
-    if not node.has_parameter("expected_subscribers"):
-        node.declare_parameter("expected_subscribers", [""])
-    out = {}
-    for item in node.get_parameter("expected_subscribers").value:
-        if item:
-            topic, _, count = item.rpartition("=")
-            out[topic] = int(count)
-    return out
 
 
 def drain(executor, activity, idle_s: float = 0.5, max_s: float = 120.0) -> None:
@@ -299,44 +266,3 @@ def drain(executor, activity, idle_s: float = 0.5, max_s: float = 120.0) -> None
             executor.spin_once(timeout_sec=0.05)
         if activity() == before:
             return
-
-
-def flush_publishers(node: Node, budget_s: float = 120.0) -> None:
-    """Wait until every subscriber acknowledged what ``node`` published (before destroying it): in one-second
-    slices while the publisher still has subscribers, ``budget_s`` in all, so that a slow reader gets its
-    backlog but a vanished one does not hold the shutdown for ever."""
-    from rclpy.duration import Duration
-
-    end = time.monotonic() + budget_s
-    try:
-        for pub in list(node.publishers):
-            while time.monotonic() < end and pub.get_subscription_count() > 0:
-                if pub.wait_for_all_acked(Duration(seconds=1.0)):
-                    break
-    except Exception:  # context already shut down: nothing left to deliver
-        return
-
-
-def spin_observer(node: Node, kind: str = "events") -> int:
-    """Spin an observer node (analyser, daq: counts ``messages_handled``) until SIGINT/SIGTERM or shutdown,
-    then drain its backlog; returns the exit code.
-    (rclpy 7.1.6's EventsExecutor.spin() does not serve our subscriptions; spin_once in a loop does.)"""
-    import signal
-
-    import rclpy
-
-    stop = []
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.append(1))
-    executor = make_executor(kind)
-    executor.add_node(node)
-    try:
-        while not stop and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-        drain(executor, lambda: node.messages_handled)
-        flush_publishers(node)
-    finally:
-        executor.remove_node(node)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0

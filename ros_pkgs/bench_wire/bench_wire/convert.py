@@ -106,3 +106,15 @@ def command_to_msg(cmd: InjectionCommand, msg_cls):
 
 def msg_to_command(msg) -> InjectionCommand:
     return InjectionCommand(**{f.name: getattr(msg, f.name) for f in dataclasses.fields(InjectionCommand)})
+
+
+def ramp_goal(cmd, goal_cls):
+    """The LoadRamp goal of a sim_core.run.scenarios.RampCommand: the same fields, by name."""
+    return goal_cls(**{f.name: float(getattr(cmd, f.name)) for f in dataclasses.fields(cmd)})
+
+
+def ramp_command(goal):
+    """The sim_core.run.scenarios.RampCommand a LoadRamp goal asks for."""
+    from sim_core.run.scenarios import RampCommand
+
+    return RampCommand(**{f.name: float(getattr(goal, f.name)) for f in dataclasses.fields(RampCommand)})

@@ -1,0 +1,9 @@
+"""``python -m bench_bringup NAME [--ros-args ...]``: run one executable of the package (see executables)."""
+import sys
+
+from bench_bringup.executables import EXECUTABLES, entry
+
+if len(sys.argv) < 2 or sys.argv[1] not in EXECUTABLES:
+    print(f"usage: python -m bench_bringup {{{','.join(EXECUTABLES)}}} [--ros-args ...]", file=sys.stderr)
+    sys.exit(2)
+sys.exit(entry(sys.argv[1])(sys.argv[2:]))

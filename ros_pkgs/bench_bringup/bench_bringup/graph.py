@@ -1,0 +1,91 @@
+"""The bench graph as data: which nodes run, what each publishes and subscribes, and what follows from it
+(the subscriber counts each publisher waits for before its first message, the recorder's topics).
+
+One spec serves both ways of starting the graph: ``bench up`` (bench_bringup.launcher) and the launch file
+``ros2 launch bench_bringup bench.launch.py``. The Jacobi schedule of docs/components.md is the physics part.
+"""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+from bench_wire import topics
+
+PHYSICAL = (topics.SHAFT, topics.BRAKE, topics.AIRPATH, topics.PUMP, *topics.CYLINDERS)
+# every physics node but the clock owner runs on /clock (use_sim_time) and ends on /bench/status STOPPED
+FOLLOW = (topics.CLOCK, topics.STATUS)
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node of the graph: ``ros2 run <package> <executable> --ros-args -r __node:=<name>``."""
+
+    name: str
+    executable: str
+    role: str                                  # physics | observer | recorder | console
+    package: str = "bench_nodes"
+    parameters: dict = field(default_factory=dict)   # fixed per-node ROS parameters (e.g. index)
+    publishes: tuple = ()
+    subscribes: tuple = ()                     # a topic twice = two subscriptions (the recorder's /clock)
+
+
+def physics_nodes() -> list[NodeSpec]:
+    """dyno (brake + shaft, owns /clock and /bench/status), fuel_pump, turbocharger, cylinder_1..6."""
+    nodes = [
+        NodeSpec("dyno", "dyno", "physics", publishes=(topics.SHAFT, topics.BRAKE, topics.CLOCK, topics.STATUS),
+                 subscribes=topics.CYLINDERS),
+        NodeSpec("fuel_pump", "fuel_pump", "physics", publishes=(topics.PUMP,), subscribes=(topics.SHAFT, *FOLLOW)),
+        NodeSpec("turbocharger", "turbocharger", "physics", publishes=(topics.AIRPATH,),
+                 subscribes=(topics.SHAFT, *topics.CYLINDERS, *FOLLOW)),
+    ]
+    nodes += [NodeSpec(f"cylinder_{i}", "cylinder", "physics", parameters={"index": i},
+                       publishes=(topics.cylinder_state(i),),
+                       subscribes=(topics.SHAFT, topics.AIRPATH, topics.PUMP, *FOLLOW)) for i in range(1, 7)]
+    return nodes
+
+
+def observer_nodes() -> list[NodeSpec]:
+    """analyser (second law from the cylinder states) and daq (measured channels, cycle summary)."""
+    return [
+        NodeSpec("analyser", "analyser", "observer", publishes=(topics.ANALYSER_RATES, topics.ANALYSER_CYCLE),
+                 subscribes=topics.CYLINDERS),
+        NodeSpec("daq", "daq", "observer", publishes=(topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE),
+                 subscribes=PHYSICAL),
+    ]
+
+
+def recorder_node(observers: list[NodeSpec]) -> NodeSpec:
+    """The recorder: every physical topic, /clock (raw, and again for its sim-time clock), the status,
+    diagnostics and whatever the observers publish."""
+    recorded = (*PHYSICAL, topics.CLOCK, topics.STATUS, topics.DIAGNOSTICS, *(t for o in observers for t in o.publishes))
+    return NodeSpec("recorder", "recorder", "recorder", subscribes=(*recorded, topics.CLOCK))
+
+
+CONSOLE = NodeSpec("bench_console", "console", "console", package="bench_bringup", subscribes=(topics.STATUS,))
+
+
+def bench_graph(record: bool = True, observers: bool = True, console: bool = True) -> list[NodeSpec]:
+    """The nodes of a bench run: physics, the observers, the recorder and the console (sends the ramp)."""
+    obs = observer_nodes() if observers else []
+    nodes = physics_nodes() + obs
+    if record:
+        nodes.append(recorder_node(obs))
+    if console:
+        nodes.append(CONSOLE)
+    return nodes
+
+
+def subscriber_counts(nodes: list[NodeSpec]) -> Counter:
+    return Counter(t for n in nodes for t in n.subscribes)
+
+
+def expected_subscribers(node: NodeSpec, nodes: list[NodeSpec]) -> list[str]:
+    """'topic=count' for each topic ``node`` publishes (its start gate: parameter expected_subscribers)."""
+    counts = subscriber_counts(nodes)
+    return [f"{t}={counts[t]}" for t in node.publishes]
+
+
+def recorded_topics(nodes: list[NodeSpec]) -> list[str]:
+    """The recorder's --topics (each once, in spec order)."""
+    rec = next((n for n in nodes if n.role == "recorder"), None)
+    return list(dict.fromkeys(rec.subscribes)) if rec else []

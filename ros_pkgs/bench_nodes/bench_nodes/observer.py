@@ -1,0 +1,128 @@
+"""Observer nodes (analyser, daq): off the lock-step, they read the physics topics raw, publish what they derive,
+hold their first outputs until the recorder listens, and drain their backlog before they exit."""
+from __future__ import annotations
+
+import sys
+import time
+
+import rclpy
+from rclpy.node import Node
+
+from bench_nodes.lockstep import drain, make_executor, publish_blocking
+from bench_wire.qos import LOCKSTEP_QOS
+
+
+class GatedPublisher:
+    """A publisher that holds its messages until ``expected`` subscribers are matched (then keeps order),
+    for the observer nodes (analyser, daq) whose first outputs the recorder must not miss."""
+
+    def __init__(self, publisher, expected: int) -> None:
+        self.publisher = publisher
+        self.expected = int(expected)
+        self._queue: list | None = [] if self.expected > 0 else None
+
+    def publish(self, msg) -> None:
+        if self._queue is None:
+            publish_blocking(self.publisher, msg)
+            return
+        self._queue.append(msg)
+        self.poll()
+
+    def poll(self) -> None:
+        if self._queue is not None and self.publisher.get_subscription_count() >= self.expected:
+            queue, self._queue = self._queue, None
+            for msg in queue:
+                publish_blocking(self.publisher, msg)
+
+
+def expected_counts(node: Node) -> dict[str, int]:
+    """The 'topic=count' entries of parameter expected_subscribers (declared here if needed)."""
+    if not node.has_parameter("expected_subscribers"):
+        node.declare_parameter("expected_subscribers", [""])
+    out = {}
+    for item in node.get_parameter("expected_subscribers").value:
+        if item:
+            topic, _, count = item.rpartition("=")
+            out[topic] = int(count)
+    return out
+
+
+def flush_publishers(node: Node, budget_s: float = 120.0) -> None:
+    """Wait until every subscriber acknowledged what ``node`` published (before destroying it): in one-second
+    slices while the publisher still has subscribers, ``budget_s`` in all, so that a slow reader gets its
+    backlog but a vanished one does not hold the shutdown for ever."""
+    from rclpy.duration import Duration
+
+    end = time.monotonic() + budget_s
+    try:
+        for pub in list(node.publishers):
+            while time.monotonic() < end and pub.get_subscription_count() > 0:
+                if pub.wait_for_all_acked(Duration(seconds=1.0)):
+                    break
+    except Exception:  # context already shut down: nothing left to deliver
+        return
+
+
+class ObserverNode(Node):
+    """Base of the observers: raw subscriptions counted in ``messages_handled`` (what ``drain`` watches) and
+    gated publishers with the counts of parameter ``expected_subscribers``."""
+
+    def __init__(self, name: str, **kwargs) -> None:
+        super().__init__(name, **kwargs)
+        self.messages_handled = 0
+        self._expected = expected_counts(self)
+        self._gated: list[GatedPublisher] = []
+        self.create_timer(0.1, lambda: [g.poll() for g in self._gated])
+
+    def gated_publisher(self, msg_cls, topic: str) -> GatedPublisher:
+        gated = GatedPublisher(self.create_publisher(msg_cls, topic, LOCKSTEP_QOS), self._expected.get(topic, 0))
+        self._gated.append(gated)
+        return gated
+
+    def subscribe_raw(self, msg_cls, topic: str, callback) -> None:
+        """``callback(raw)`` for each message of the reliable keep-all block ``topic``."""
+        def counted(raw):
+            self.messages_handled += 1
+            callback(raw)
+
+        self.create_subscription(msg_cls, topic, counted, LOCKSTEP_QOS, raw=True)
+
+
+
+def spin_observer(node: Node, kind: str = "events") -> int:
+    """Spin an observer node (analyser, daq: counts ``messages_handled``) until SIGINT/SIGTERM or shutdown,
+    then drain its backlog; returns the exit code.
+    (rclpy 7.1.6's EventsExecutor.spin() does not serve our subscriptions; spin_once in a loop does.)"""
+    import signal
+
+    import rclpy
+
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.append(1))
+    executor = make_executor(kind)
+    executor.add_node(node)
+    try:
+        while not stop and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+        drain(executor, lambda: node.messages_handled)
+        flush_publishers(node)
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+
+def run_observer(name: str, node_cls, argv: list[str] | None = None) -> int:
+    """The executable of an observer: init rclpy, build ``node_cls`` (exit 2 naming the bad parameter), spin."""
+    rclpy.init(args=[name, *(sys.argv[1:] if argv is None else argv)],
+               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    try:
+        node = node_cls()
+    except (ValueError, OSError) as exc:
+        print(f"{name}: error: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    return spin_observer(node)

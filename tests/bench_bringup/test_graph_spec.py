@@ -1,0 +1,78 @@
+"""bench_bringup.graph: the graph spec and what follows from it (no ROS needed)."""
+from pathlib import Path
+
+from bench_bringup import graph, launcher
+from bench_wire import topics
+
+
+def _counts(nodes):
+    return graph.subscriber_counts(nodes)
+
+
+def test_the_physics_follow_the_jacobi_schedule_of_docs_components():
+    nodes = {n.name: n for n in graph.physics_nodes()}
+    assert sorted(nodes) == sorted(["dyno", "fuel_pump", "turbocharger"] + [f"cylinder_{i}" for i in range(1, 7)])
+    assert set(nodes["dyno"].subscribes) == set(topics.CYLINDERS)
+    assert topics.SHAFT in nodes["fuel_pump"].subscribes
+    for i in range(1, 7):
+        cyl = nodes[f"cylinder_{i}"]
+        assert cyl.publishes == (topics.cylinder_state(i),) and cyl.parameters == {"index": i}
+        assert {topics.SHAFT, topics.AIRPATH, topics.PUMP} <= set(cyl.subscribes)
+    # every lock-step output has a physics reader, every physics input a publisher
+    published = {t for n in nodes.values() for t in n.publishes}
+    for n in nodes.values():
+        assert set(n.subscribes) <= published, n.name
+
+
+def test_subscriber_counts_are_derived_from_who_subscribes():
+    nodes = graph.bench_graph(record=True)
+    c = _counts(nodes)
+    # shaft: pump, turbocharger, 6 cylinders, daq, recorder
+    assert c[topics.SHAFT] == 10
+    # a cylinder's state: dyno, turbocharger, analyser, daq, recorder
+    assert all(c[t] == 5 for t in topics.CYLINDERS)
+    # /clock: 8 followers, the recorder twice (raw + its sim-time clock)
+    assert c[topics.CLOCK] == 10
+    # /bench/status: 8 followers, the console, the recorder
+    assert c[topics.STATUS] == 10
+    assert c[topics.ANALYSER_RATES] == 1 and c[topics.DAQ_CYCLE] == 1
+    without = _counts(graph.bench_graph(record=False))
+    assert without[topics.SHAFT] == 9 and without[topics.ANALYSER_RATES] == 0 and without[topics.CLOCK] == 8
+
+
+def test_node_parameters_carry_the_gate_the_snapshot_and_the_run_length(tmp_path):
+    nodes = graph.bench_graph(record=True)
+    by = {n.name: n for n in nodes}
+    snap = tmp_path / "snapshot.pkl"
+    dyno = launcher.node_parameters(by["dyno"], nodes, snap, 42)
+    assert dyno["snapshot"] == str(snap) and dyno["stop_after_blocks"] == 42
+    assert dyno["expected_subscribers"] == [f"{topics.SHAFT}=10", f"{topics.BRAKE}=2", f"{topics.CLOCK}=10",
+                                           f"{topics.STATUS}=10"]
+    daq = launcher.node_parameters(by["daq"], nodes, snap, 42)
+    assert daq["snapshot"] == str(snap) and "stop_after_blocks" not in daq
+    analyser = launcher.node_parameters(by["analyser"], nodes, snap, 42, external={topics.ANALYSER_RATES: 2})
+    assert analyser["expected_subscribers"] == [f"{topics.ANALYSER_RATES}=3", f"{topics.ANALYSER_CYCLE}=1"]
+    assert launcher.node_parameters(by["bench_console"], nodes, snap, 42)["expected_subscribers"] == [""]
+
+
+def test_the_recorder_records_every_topic_once_and_the_observers_outputs():
+    nodes = graph.bench_graph(record=True)
+    rec = graph.recorded_topics(nodes)
+    assert len(rec) == len(set(rec))
+    assert set(rec) == {*graph.PHYSICAL, topics.CLOCK, topics.STATUS, topics.DIAGNOSTICS, topics.DAQ_CRANK,
+                        topics.DAQ_TIME, topics.DAQ_CYCLE, topics.ANALYSER_RATES, topics.ANALYSER_CYCLE}
+    args = launcher.recorder_arguments(nodes, launcher.Recording(Path("/b"), {"a": 1, "b": 2}))
+    assert args[:4] == ["--out", "/b", "--use-sim-time", "--topics"]
+    assert args[-4:] == ["--meta", "a=1", "--meta", "b=2"]
+    assert graph.recorded_topics(graph.bench_graph(record=False)) == []
+
+
+def test_node_commands_run_the_registered_executables():
+    spec = next(n for n in graph.physics_nodes() if n.name == "cylinder_3")
+    cmd = launcher.node_command(spec, {"index": 3})
+    assert cmd[1:4] == ["-m", "bench_nodes", "cylinder"]
+    assert cmd[cmd.index("-r") + 1] == "__node:=cylinder_3" and "index:=3" in cmd
+    from bench_bringup.executables import EXECUTABLES as BRINGUP
+    from bench_nodes.executables import EXECUTABLES
+    for n in graph.bench_graph():
+        assert n.executable in (EXECUTABLES if n.package == "bench_nodes" else BRINGUP), n.name
