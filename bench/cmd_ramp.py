@@ -25,17 +25,17 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     import rclpy
-    from bench_msgs.action import LoadRamp
-    from rclpy.action import ActionClient
     from rclpy.node import Node
 
+    from bench_bringup.console import RampClient
     from bench_wire import topics
+    from sim_core.run.scenarios import RampCommand
 
     rclpy.init()
     node = Node("bench_ramp")
-    client = ActionClient(node, LoadRamp, topics.LOAD_RAMP)
+    client = RampClient(node)
     try:
-        if not client.wait_for_server(timeout_sec=min(args.timeout, 20.0)):
+        if not client.wait(min(args.timeout, 20.0)):
             print(f"bench ramp: no bench answers on {topics.LOAD_RAMP} (is `bench up` running?)", file=sys.stderr)
             return 1
 
@@ -44,9 +44,7 @@ def run(args) -> int:
             print(f"  t = {f.elapsed_s:6.3f} s  load {f.current_load_pct:6.1f} %  speed {f.speed_rpm:7.1f} rpm",
                   file=sys.stderr)
 
-        goal = LoadRamp.Goal(target_load_pct=args.target, duration_s=args.duration, start_time_s=args.start_time,
-                             reference_speed_rpm=args.reference_speed)
-        fut = client.send_goal_async(goal, feedback_callback=on_feedback)
+        fut = client.send(RampCommand(args.target, args.duration, args.start_time, args.reference_speed), on_feedback)
         deadline = time.monotonic() + args.timeout
         rclpy.spin_until_future_complete(node, fut, timeout_sec=args.timeout)
         handle = fut.result()

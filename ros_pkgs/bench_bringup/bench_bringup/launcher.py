@@ -21,6 +21,7 @@ from bench_bringup import graph
 from bench_bringup.graph import NodeSpec
 from sim_core.config import CONFIG_DIR
 
+
 @dataclass
 class GraphRun:
     returncodes: dict

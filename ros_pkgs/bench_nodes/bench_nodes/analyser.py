@@ -87,9 +87,7 @@ class AnalyserNode(ObserverNode):
         stamp = convert.time_msg(header.stamp_s)
         if rates is not None:
             out = AvailabilityRates(cylinder=index)
-            out.header.stamp = stamp
-            out.header.block_index, out.header.start_deg, out.header.n_deg = (header.block_index, header.start_deg,
-                                                                              header.n_deg)
+            convert.set_header(out, header)
             out.crank_angle_deg = _seq(rates.crank_angle_deg)
             out.main, out.pre, out.cylinder_total = rates_msgs(rates)
             self.rates_pub.publish(out)

@@ -7,7 +7,6 @@ test-bed summary (/daq/cycle, sim_core.measures.cycle_summary) computed from the
 """
 from __future__ import annotations
 
-
 from bench_msgs.msg import (
     AirPathState,
     BrakeState,
@@ -97,8 +96,7 @@ class DaqNode(ObserverNode):
         for kind, ch in self.driver.read(float(physical["shaft"].time_s[-1]), physical):
             if kind == "crank":
                 out = DaqCrankChannels(driver=self.driver.name, names=list(ch.names), units=list(ch.units))
-                convert.fill_header(out, None, header.stamp_s)
-                out.header.block_index, out.header.start_deg, out.header.n_deg = b, header.start_deg, header.n_deg
+                convert.set_header(out, header)
                 out.crank_angle_deg = convert.to_seq(ch.axis)
             else:
                 out = DaqTimeChannels(stamp=convert.time_msg(float(ch.axis[-1])), driver=self.driver.name,

@@ -26,7 +26,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProf
 
 from bench_bag import format as fmt
 from bench_bag.reader import BagReader
-from bench_nodes.recorder import message_class
+from bench_wire.messages import rclpy_class
 
 CLOCK_TOPIC = "/clock"
 FLOW_CONTROL_EVERY = 256
@@ -82,7 +82,7 @@ class Player(Node):
         for name, info in reader.topics.items():
             if (wanted is not None and name not in wanted) or (clock and name == CLOCK_TOPIC):
                 continue
-            cls = message_class(info.type)
+            cls = rclpy_class(info.type, missing_ok=True)
             if cls is None:
                 self.skipped.append(name)
                 self.get_logger().warning(f"not replaying {name}: type {info.type} is not installed")

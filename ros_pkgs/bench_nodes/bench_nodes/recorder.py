@@ -23,7 +23,6 @@
 """
 from __future__ import annotations
 
-import importlib
 import re
 import signal
 import sys
@@ -40,17 +39,9 @@ from bench_bag import format as fmt
 from bench_bag import order as bag_order
 from bench_bag.writer import BagWriter
 from bench_nodes.lockstep import drain, make_executor
+from bench_wire.messages import rclpy_class
 
 LOG_TIME_CLOCK = "log_time_clock"  # run-metadata key: "sim" (stamps, /clock) or "wall" (system time)
-
-
-def message_class(type_name: str):
-    """The rclpy class of 'pkg/msg/Name', or None when the type is not installed here."""
-    try:
-        pkg, kind, stem = type_name.split("/")
-        return getattr(importlib.import_module(f"{pkg}.{kind}"), stem)
-    except (ValueError, ImportError, AttributeError):
-        return None
 
 
 def qos_to_dict(q) -> dict:
@@ -128,7 +119,7 @@ class Recorder(Node):
             if not infos:
                 continue
             type_name = types[0]
-            cls = message_class(type_name)
+            cls = rclpy_class(type_name, missing_ok=True)
             if cls is None:
                 self.skipped.add(topic)
                 self.get_logger().warning(f"not recording {topic}: type {type_name} is not installed")

@@ -45,13 +45,14 @@ specialization for them; use it for cheap looks at a few fields.
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import operator
 import re
 import struct
 from functools import lru_cache
 
 import numpy as np
+
+from bench_wire.messages import rclpy_class
 
 ENCAPSULATION = b"\x00\x01\x00\x00"  # CDR_LE, options 0
 ORIGIN = 4  # alignment origin: the byte after the encapsulation header
@@ -99,13 +100,6 @@ class Plan:
         return [leaf.path for leaf in self.leaves]
 
 
-def _msg_class(kind: str):
-    pkg, _, name = kind.partition("/")
-    if "/" in name:  # 'pkg/msg/Name'
-        name = name.split("/")[-1]
-    return getattr(importlib.import_module(f"{pkg}.msg"), name)
-
-
 def _base(kind: str) -> str:
     return "string" if kind.startswith("string") else kind  # 'string<=10' -> 'string'
 
@@ -121,7 +115,7 @@ def _add_leaves(leaves: list, path: str, kind: str) -> None:
         elif inner == "string":
             leaves.append(Leaf("strseq", path))
         elif "/" in inner:
-            leaves.append(Leaf("msgseq", path, plan=compile_plan(_msg_class(inner))))
+            leaves.append(Leaf("msgseq", path, plan=compile_plan(rclpy_class(inner))))
         else:
             raise NotImplementedError(f"{path}: sequence of {inner!r}")
         return
@@ -140,7 +134,7 @@ def _add_leaves(leaves: list, path: str, kind: str) -> None:
     elif kind == "string":
         leaves.append(Leaf("string", path))
     elif "/" in kind:
-        sub = compile_plan(_msg_class(kind))
+        sub = compile_plan(rclpy_class(kind))
         for leaf in sub.leaves:  # a fixed nested message is its members, each aligned on its own
             leaves.append(dataclasses.replace(leaf, path=f"{path}.{leaf.path}"))
     else:

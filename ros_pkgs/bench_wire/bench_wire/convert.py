@@ -13,6 +13,7 @@ import dataclasses
 import numpy as np
 from builtin_interfaces.msg import Time
 
+from bench_wire.header import Header
 from sim_core.records import N_SPECIES, BlockWindow, InjectionCommand
 
 
@@ -42,15 +43,17 @@ def _target(msg, name: str):
     return None
 
 
+def set_header(msg, header: Header) -> None:
+    """Write the BlockHeader values ``header`` (bench_wire.header.Header) into ``msg.header``."""
+    h = msg.header
+    h.block_index, h.start_deg, h.n_deg = header.block_index, header.start_deg, header.n_deg
+    h.stamp.sec, h.stamp.nanosec = header.sec, header.nanosec
+
+
 def fill_header(msg, window: BlockWindow | None, start_time_s: float) -> None:
     """Header of sim_core block ``window`` (published index = window.index + 1), or of the initial state
     (``window`` None: index 0, n_deg 0, one sample at start_deg 0)."""
-    h = msg.header
-    if window is None:
-        h.block_index, h.start_deg, h.n_deg = 0, 0, 0
-    else:
-        h.block_index, h.start_deg, h.n_deg = window.index + 1, window.start_deg, window.n_deg
-    h.stamp = time_msg(start_time_s)
+    set_header(msg, Header.of_window(window, start_time_s))
 
 
 def window_of(msg) -> BlockWindow | None:

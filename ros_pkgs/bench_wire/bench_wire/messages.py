@@ -38,10 +38,17 @@ def definition(name: str) -> str:
     return (SOURCE_DIR / "msg" / f"{stem}.msg").read_text()
 
 
-def rclpy_class(name: str):
-    """The generated Python class for 'pkg/msg/Name' (or srv/action)."""
-    pkg, kind, stem = name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{kind}"), stem)
+def rclpy_class(name: str, missing_ok: bool = False):
+    """The generated Python class of 'pkg/msg/Name' (or srv/action; 'pkg/Name' as field types write it);
+    with ``missing_ok``, None when the type is not installed here."""
+    parts = name.split("/")
+    pkg, kind, stem = (parts[0], "msg", parts[1]) if len(parts) == 2 else parts
+    try:
+        return getattr(importlib.import_module(f"{pkg}.{kind}"), stem)
+    except (ValueError, ImportError, AttributeError):
+        if missing_ok:
+            return None
+        raise
 
 
 def generated_type_hash(name: str) -> str:
