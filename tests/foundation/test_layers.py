@@ -36,3 +36,19 @@ def test_no_module_is_longer_than_600_lines():
             if n > MAX_LINES:
                 long[str(f.relative_to(ROOT))] = n
     assert not long, long
+
+
+def test_the_readme_layout_names_every_package_and_only_what_exists():
+    text = (ROOT / "README.md").read_text()
+    block = text.split("## Layout", 1)[1].split("```")[1]
+    import re
+
+    heads = [re.split(r" {3,}", line)[0] for line in block.splitlines() if line and not line[0].isspace()]
+    named = {w.rstrip("/") for head in heads for w in head.split() if w.endswith("/")}
+    assert named, "no folders in the README layout block"
+    for folder in named:
+        assert (ROOT / folder).is_dir(), f"README layout names {folder}/, which does not exist"
+    packages = {p.parent.name for p in ROOT.glob("*/__init__.py")}
+    ros = {f"ros_pkgs/{p.name}" for p in (ROOT / "ros_pkgs").iterdir() if p.is_dir()}
+    missing = {p for p in packages | ros if p not in named}
+    assert not missing, f"README layout does not show {sorted(missing)}"
