@@ -1,8 +1,9 @@
 """A plant snapshot: every component's state and the last block's outputs, so that another transport
 (the ROS node graph) continues a run from exactly where the in-process plant stands.
 
-The snapshot is a pickle of sim_core objects only (plain dataclasses and numpy arrays); it is written by
-the launcher and read by each node, both from this repository's code, never from elsewhere.
+The snapshot is a pickle of sim_core objects only (plain dataclasses and numpy arrays), written by the run's
+first step (sim_core.run.initial_state) and read by each node. ``load`` refuses any other class: a file
+that names one (a pickle made elsewhere) is rejected before anything of it runs.
 """
 from __future__ import annotations
 
@@ -36,8 +37,31 @@ def save(snapshot: PlantSnapshot, path: str | Path) -> Path:
     return path
 
 
+# what a snapshot may contain: sim_core's own classes, numpy arrays (and the containers pickle writes inline)
+_NUMPY = {("numpy", "dtype"), ("numpy", "ndarray"), ("numpy._core.numeric", "_frombuffer"),
+          ("numpy.core.numeric", "_frombuffer"), ("numpy._core.multiarray", "_reconstruct"),
+          ("numpy.core.multiarray", "_reconstruct"), ("numpy._core.multiarray", "scalar"),
+          ("numpy.core.multiarray", "scalar"), ("collections", "OrderedDict")}
+
+
+class _SnapshotUnpickler(pickle.Unpickler):
+    def find_class(self, module: str, name: str):
+        if (module, name) in _NUMPY:
+            return super().find_class(module, name)
+        if module.startswith("sim_core."):
+            found = super().find_class(module, name)
+            if isinstance(found, type):  # a class to rebuild, never a function to call
+                return found
+        raise pickle.UnpicklingError(f"{module}.{name} is not a class a plant snapshot contains")
+
+
 def load(path: str | Path) -> PlantSnapshot:
-    snap = pickle.loads(Path(path).read_bytes())
+    import io
+
+    try:
+        snap = _SnapshotUnpickler(io.BytesIO(Path(path).read_bytes())).load()
+    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError) as exc:
+        raise ValueError(f"snapshot = {str(path)!r}: not a plant snapshot ({exc})") from None
     if not isinstance(snap, PlantSnapshot):
         raise ValueError(f"snapshot = {str(path)!r}: not a plant snapshot")
     return snap
