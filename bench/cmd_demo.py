@@ -20,7 +20,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    ns = argparse.Namespace(scenario=str(CONFIG_DIR / "scenarios" / "load_ramp.yaml"), overrides=args.overrides,
-                            no_record=False, quiet=args.quiet, out=None, cycles=None,
-                            no_ramp=False, single_process=False)
-    return cmd_up.run(ns)
+    up = argparse.ArgumentParser(prog="bench up")
+    cmd_up.add_arguments(up)   # bench up's own defaults for everything the demo does not set
+    argv = [str(CONFIG_DIR / "scenarios" / "load_ramp.yaml")] + [a for o in args.overrides for a in ("--set", o)]
+    return cmd_up.run(up.parse_args(argv + (["--quiet"] if args.quiet else [])))

@@ -25,11 +25,14 @@ def add_arguments(p) -> None:
                    help="all physics nodes in one process on one executor (default: each its own process)")
     p.add_argument("--no-ramp", action="store_true", help="do not send the scenario's load ramp (command it "
                    "yourself with bench ramp)")
+    p.add_argument("--profile", choices=["full", "lab"], default="full",
+                   help="what the bag keeps: full (every topic) or lab (DAQ channels, cycle summaries, status, "
+                        "analyser cycles)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines")
 
 
 def run(args) -> int:
-    from bench_bringup.bench_up import bench_up
+    from bench_bringup.bench_up import UpOptions, bench_up
     from bench_bringup.report import print_report
     from sim_core.config import ConfigError
     from sim_core.run.scenario_config import load_scenario
@@ -40,9 +43,10 @@ def run(args) -> int:
     loaded = load_scenario(path, args.overrides)
     if args.cycles is not None and args.cycles < 1:
         raise ConfigError(f"--cycles = {args.cycles}: must be >= 1")
-    result = bench_up(loaded, path.stem, quiet=args.quiet, record=not args.no_record, bag=args.out,
-                      cycles=args.cycles, ramp=not args.no_ramp,
-                      single_process=args.single_process)
+    options = UpOptions(quiet=args.quiet, record=not args.no_record, bag=Path(args.out) if args.out else None,
+                        cycles=args.cycles, ramp=not args.no_ramp, single_process=args.single_process,
+                        profile=args.profile)
+    result = bench_up(loaded, path.stem, options)
     if result.graph.interrupted:
         print("bench up: interrupted: every node was stopped", file=sys.stderr)
     failed = {n: rc for n, rc in result.graph.returncodes.items() if rc not in (0, -2, 130)}

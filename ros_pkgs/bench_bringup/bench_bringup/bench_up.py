@@ -32,7 +32,7 @@ class RunPlan:
 
 
 def plan_run(loaded, scenario_name: str, progress=None, cycles: int | None = None, record: bool = True,
-             bag: Path | None = None) -> RunPlan:
+             bag: Path | None = None, profile: str = "full") -> RunPlan:
     """The documented first step of every graph run (``bench up`` and the launch file): solve the initial state
     in-process (sim_core.run.initial_state.prepare), write it into the run folder, take the graph spec."""
     from bench_bringup import graph, launcher
@@ -44,7 +44,20 @@ def plan_run(loaded, scenario_name: str, progress=None, cycles: int | None = Non
     run_dir.mkdir(parents=True, exist_ok=True)
     snap_path = snapshot.save(snap, run_dir / "snapshot.pkl")
     recording = launcher.Recording(bag, {**snap.meta, "git_revision": git_revision()}) if record else None
-    return RunPlan(graph.bench_graph(record=record), snap, snap_path, run_dir, recording)
+    return RunPlan(graph.bench_graph(record=record, profile=profile), snap, snap_path, run_dir, recording)
+
+
+@dataclass(frozen=True)
+class UpOptions:
+    """How ``bench up`` runs the scenario (the options of the verb)."""
+
+    quiet: bool = False
+    record: bool = True
+    bag: Path | None = None          # default bags/<scenario>_<n>
+    cycles: int | None = None        # default the scenario's run length
+    ramp: bool = True                # send the scenario's load ramp
+    single_process: bool = False     # all physics nodes in one process
+    profile: str = "full"            # what the recorder keeps (bench_bringup.graph.PROFILES)
 
 
 @dataclass
@@ -63,9 +76,8 @@ def next_bag_dir(name: str) -> Path:
     return base / f"{name}_{n:03d}"
 
 
-def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = True, bag: Path | None = None,
-             cycles: int | None = None, ramp: bool = True, single_process: bool = False) -> UpResult:
-    """Warm up, bring the graph up, run ``cycles`` engine cycles (default: the scenario's), record ``bag``."""
+def bench_up(loaded, scenario_name: str, options: UpOptions = UpOptions()) -> UpResult:
+    """Warm up, bring the graph up, run the scenario (or ``options.cycles`` engine cycles), record the bag."""
     import rclpy
 
     from bench_bringup import launcher
@@ -75,21 +87,22 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
     t0 = time.monotonic()
 
     def progress(phase, n, s, residual):
-        if not quiet:
+        if not options.quiet:
             print(f"[{time.monotonic() - t0:7.1f} s] warm-up cycle {n:4d}  speed {s['speed_rpm']:7.1f} rpm  "
                   f"torque {s['torque_nm']:7.1f} N m  residual {residual:.2e}", file=sys.stderr, flush=True)
 
-    plan = plan_run(loaded, scenario_name, progress, cycles, record, bag)
+    record = options.record
+    plan = plan_run(loaded, scenario_name, progress, options.cycles, record, options.bag, options.profile)
     snap, nodes, bag = plan.snapshot, plan.nodes, plan.recording.bag if record else None
     n_cycles = snap.run_blocks // (720 // sc.block_deg)
     print(f"bench up: graph of {sum(n.role == 'physics' for n in nodes)} physics nodes + "
           f"{sum(n.role in ('observer', 'recorder') for n in nodes)} for {n_cycles} cycles "
           f"(K = {sc.block_deg} deg){' -> ' + str(bag) if record else ''}", file=sys.stderr)
     rclpy.init()
-    console = Console(720 // sc.block_deg, quiet, snap.ramp if ramp else None)
+    console = Console(720 // sc.block_deg, options.quiet, snap.ramp if options.ramp else None)
     try:
         run = launcher.launch_graph(nodes, plan.snapshot_path, snap.run_blocks, recording=plan.recording,
-                                    log_dir=plan.run_dir, on_tick=console.tick, single_process=single_process)
+                                    log_dir=plan.run_dir, on_tick=console.tick, single_process=options.single_process)
     finally:
         console.close()
         rclpy.try_shutdown()

@@ -54,22 +54,33 @@ def observer_nodes() -> list[NodeSpec]:
     ]
 
 
-def recorder_node(observers: list[NodeSpec]) -> NodeSpec:
-    """The recorder: every physical topic, /clock (raw, and again for its sim-time clock), the status,
-    diagnostics and whatever the observers publish."""
+# what a lab keeps: the measured channels, the cycle summaries, the status, the analyser's cycles
+LAB_TOPICS = (topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE, topics.STATUS, topics.ANALYSER_CYCLE,
+              topics.DIAGNOSTICS, topics.CLOCK)
+PROFILES = ("full", "lab")
+
+
+def recorder_node(observers: list[NodeSpec], profile: str = "full") -> NodeSpec:
+    """The recorder. Profile ``full``: every physical topic, /clock, the status, diagnostics and whatever the
+    observers publish; ``lab``: LAB_TOPICS only. It subscribes to /clock once more for its sim-time clock."""
+    if profile not in PROFILES:
+        raise ValueError(f"profile = {profile!r}: must be one of {', '.join(PROFILES)}")
     recorded = (*PHYSICAL, topics.CLOCK, topics.STATUS, topics.DIAGNOSTICS, *(t for o in observers for t in o.publishes))
+    if profile == "lab":
+        recorded = tuple(t for t in recorded if t in LAB_TOPICS)
     return NodeSpec("recorder", "recorder", "recorder", subscribes=(*recorded, topics.CLOCK))
 
 
 CONSOLE = NodeSpec("bench_console", "console", "console", package="bench_bringup", subscribes=(topics.STATUS,))
 
 
-def bench_graph(record: bool = True, observers: bool = True, console: bool = True) -> list[NodeSpec]:
-    """The nodes of a bench run: physics, the observers, the recorder and the console (sends the ramp)."""
+def bench_graph(record: bool = True, observers: bool = True, console: bool = True,
+                profile: str = "full") -> list[NodeSpec]:
+    """The nodes of a bench run: physics, the observers, the recorder (``profile``) and the console."""
     obs = observer_nodes() if observers else []
     nodes = physics_nodes() + obs
     if record:
-        nodes.append(recorder_node(obs))
+        nodes.append(recorder_node(obs, profile))
     if console:
         nodes.append(CONSOLE)
     return nodes

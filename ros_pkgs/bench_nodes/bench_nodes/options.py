@@ -23,6 +23,9 @@ def add_record_arguments(p) -> None:
     p.add_argument("--meta", action="append", default=[], metavar="KEY=VALUE",
                    help="run metadata stored in the bag (scenario=..., config_hash=...; git_revision is "
                         "filled in from this checkout unless given); repeatable")
+    p.add_argument("--compression", choices=["zstd", "lz4", "none"], default="zstd",
+                   help="MCAP chunk compression (default zstd; rosbag2's MCAP storage writes it the same way, so "
+                        "metadata.yaml's compression_format stays empty)")
     p.add_argument("--no-canonical", action="store_true",
                    help="skip the rewrite at close that sorts the file (independent of arrival order and flushes)")
     p.add_argument("--executor", choices=["events", "single"], default="events", help=argparse.SUPPRESS)

@@ -167,7 +167,7 @@ def run(args, ros_args: list[str] | None = None) -> int:
         node = Recorder(None, args.topics, exclude=args.exclude, include_hidden=args.include_hidden,
                         depth=args.depth, use_sim_time=args.use_sim_time, stop_event=stop)
         meta[LOG_TIME_CLOCK] = "sim" if node.sim_time else "wall"  # a fact of the recording, not a --meta
-        writer = BagWriter(args.out, run_metadata=meta, flush_period_s=args.flush_period,
+        writer = BagWriter(args.out, run_metadata=meta, flush_period_s=args.flush_period, compression=args.compression,
                            canonical=not getattr(args, "no_canonical", False))
         node.start(writer)
         executor = make_executor(getattr(args, "executor", "events"))
