@@ -28,6 +28,8 @@ def add_arguments(p) -> None:
     p.add_argument("--profile", choices=["full", "lab"], default="full",
                    help="what the bag keeps: full (every topic) or lab (DAQ channels, cycle summaries, status, "
                         "analyser cycles)")
+    p.add_argument("--domain", type=int, metavar="N", help="ROS domain of this bench (0..232; default: "
+                   "ROS_DOMAIN_ID), so that two benches on one host do not meet")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines")
 
 
@@ -43,9 +45,11 @@ def run(args) -> int:
     loaded = load_scenario(path, args.overrides)
     if args.cycles is not None and args.cycles < 1:
         raise ConfigError(f"--cycles = {args.cycles}: must be >= 1")
+    if args.domain is not None and not 0 <= args.domain <= 232:
+        raise ConfigError(f"--domain = {args.domain}: must be a ROS domain id in 0..232")
     options = UpOptions(quiet=args.quiet, record=not args.no_record, bag=Path(args.out) if args.out else None,
                         cycles=args.cycles, ramp=not args.no_ramp, single_process=args.single_process,
-                        profile=args.profile)
+                        profile=args.profile, domain=args.domain)
     result = bench_up(loaded, path.stem, options)
     if result.graph.interrupted:
         print("bench up: interrupted: every node was stopped", file=sys.stderr)

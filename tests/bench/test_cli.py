@@ -18,6 +18,9 @@ RAMP = str(CONFIG_DIR / "scenarios" / "load_ramp.yaml")
     (["run", STEADY, "--set", "engine.prechamber_diameter_m=-0.045"], "engine.prechamber_diameter_m = -0.045"),
     (["run", STEADY, "--set", "load_pct=150"], "load_pct = 150"),
     (["run", "/nonexistent/scenario.yaml"], "not found"),
+    (["up", RAMP, "--domain", "300"], "--domain = 300"),
+    (["up", RAMP, "--cycles", "0"], "--cycles = 0"),
+    (["up", RAMP, "--set", "engine.bore_m=0"], "engine.bore_m = 0"),
 ])
 def test_bad_input_exits_2_with_the_key(argv, fragment, capsys, tmp_path):
     code = main(argv + ["--out", str(tmp_path / "out")])

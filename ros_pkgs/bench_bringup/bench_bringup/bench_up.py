@@ -11,6 +11,7 @@
 """
 from __future__ import annotations
 
+import os
 import sys
 import time
 from dataclasses import dataclass
@@ -58,6 +59,7 @@ class UpOptions:
     ramp: bool = True                # send the scenario's load ramp
     single_process: bool = False     # all physics nodes in one process
     profile: str = "full"            # what the recorder keeps (bench_bringup.graph.PROFILES)
+    domain: int | None = None        # ROS_DOMAIN_ID of every node and the console (default: the environment's)
 
 
 @dataclass
@@ -98,6 +100,9 @@ def bench_up(loaded, scenario_name: str, options: UpOptions = UpOptions()) -> Up
     print(f"bench up: graph of {sum(n.role == 'physics' for n in nodes)} physics nodes + "
           f"{sum(n.role in ('observer', 'recorder') for n in nodes)} for {n_cycles} cycles "
           f"(K = {sc.block_deg} deg){' -> ' + str(bag) if record else ''}", file=sys.stderr)
+    if options.domain is not None:  # the children inherit it (launcher: env = this process's environment)
+        os.environ["ROS_DOMAIN_ID"] = str(options.domain)
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # the console too: this host only
     rclpy.init()
     console = Console(720 // sc.block_deg, options.quiet, snap.ramp if options.ramp else None)
     try:
