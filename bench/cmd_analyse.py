@@ -1,8 +1,15 @@
-"""``bench analyse RUN_DIR``: second-law analysis of a run written by ``bench run``.
+"""``bench analyse RUN_DIR | BAG [--out DIR]``: second-law analysis of a run written by ``bench run`` or of a
+graph bag recorded by ``bench up``.
 
-Reads the per-degree cylinder records (results.npz), runs sim_core.second_law.availability on every cylinder, prints
-the availability table per chamber and cylinder (last complete cycle of each cylinder, engine mean), and
-writes ``RUN_DIR/availability.json`` and the figures (like the paper's Figs. 4-7) to ``RUN_DIR/availability/``.
+RUN_DIR: reads the per-degree cylinder records (results.npz), runs sim_core.second_law.availability on every
+cylinder, prints the availability table per chamber and cylinder (last complete cycle of each cylinder, engine
+mean), and writes ``RUN_DIR/availability.json`` and the figures (like the paper's Figs. 4-7) to
+``RUN_DIR/availability/``.
+
+BAG (a rosbag2 folder or its .mcap file): decodes every ``/cylinder_<i>/state`` block with rosbags (no rclpy),
+analyses the whole run per cycle (``sim_core.second_law.transient``) and writes, to ``--out`` (default
+``<bag>_analysis`` beside the bag), the same table, ``availability.json`` and figures of the last complete
+cycles, plus ``transient.csv`` and the Figs. 11-13-like figures (``transient/``, ``bench_reports.transient``).
 """
 from __future__ import annotations
 
@@ -26,35 +33,61 @@ ROWS = (("work_pct", "work"), ("heat_loss_pct", "heat loss"), ("irreversibility_
 
 
 def add_arguments(p) -> None:
-    p.add_argument("run_dir", help="a directory written by bench run")
+    p.add_argument("run_dir", metavar="RUN_DIR|BAG", help="a directory written by bench run, or a bag of bench up")
+    p.add_argument("--out", metavar="DIR", help="output directory for a bag (default <bag>_analysis)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
 
 
+def is_bag(path: Path) -> bool:
+    return path.suffix == ".mcap" or (path.is_dir() and (path / "metadata.yaml").exists()
+                                      and not (path / "results.npz").exists())
+
+
 def run(args) -> int:
-    from bench_reports.run_io import read_cylinder_records
     from sim_core.config import ConfigError
-    from sim_core.second_law.availability import analyse_run
 
     run_dir = Path(args.run_dir)
+    if is_bag(run_dir):
+        return _analyse_bag(run_dir, args)
+    from bench_reports.run_io import read_cylinder_records
+    from sim_core.second_law.availability import analyse_run
+
     if not (run_dir / "results.npz").exists():
         raise ConfigError(f"run_dir = {str(run_dir)!r}: no results.npz (not a bench run directory, or "
-                          f"record_cycles = 0)")
+                          f"record_cycles = 0) and no bag (metadata.yaml or .mcap)")
     records = read_cylinder_records(run_dir)
     analysis = analyse_run(records.values())
+    return _report(analysis, run_dir, run_dir, args.no_figures)
+
+
+def _analyse_bag(bag: Path, args) -> int:
+    from bench_reports.transient import analyse_bag, write_transient
+
+    folder = bag.parent if bag.suffix == ".mcap" else bag
+    out = Path(args.out) if args.out else folder.parent / f"{folder.name}_analysis"
+    transient, speed = analyse_bag(folder)
+    rows = transient.rows()
+    paths = write_transient(out, rows, speed, f"{folder.name}:", figures=not args.no_figures)
+    print(f"bench analyse: {bag}: {len(rows)} cylinder cycles -> {paths[0]}", file=sys.stderr)
+    return _report(transient.run_analysis(), bag, out, args.no_figures)
+
+
+def _report(analysis, source: Path, out: Path, no_figures: bool) -> int:
     summary = analysis.summary()
     if not summary["cylinders"]:
-        print(f"bench analyse: {run_dir}: no complete cylinder cycle in the recorded degrees", file=sys.stderr)
+        print(f"bench analyse: {source}: no complete cylinder cycle in the recorded degrees", file=sys.stderr)
         return 1
-    (run_dir / "availability.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "availability.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
     cyls = summary["cylinders"]
-    print(f"Second-law analysis of {run_dir} (% of injected fuel chemical availability, last complete cycle)")
+    print(f"Second-law analysis of {source} (% of injected fuel chemical availability, last complete cycle)")
     print(f"{'':34s}" + "".join(f"  cyl {c}" for c in cyls) + "    mean")
     for key, label in ROWS:
         vals = [cyls[c].get(key, float("nan")) for c in cyls]
         print(f"{label:34s}" + "".join(f"{v:7.2f}" for v in vals) + f"{summary['engine'].get(key, float('nan')):8.2f}")
-    if not args.no_figures:
+    if not no_figures:
         from bench_reports.availability_plots import plot_availability
 
-        paths = plot_availability(analysis, run_dir / "availability")
-        print(f"figures: {len(paths)} PNG files in {run_dir / 'availability'}")
+        paths = plot_availability(analysis, out / "availability")
+        print(f"figures: {len(paths)} PNG files in {out / 'availability'}")
     return 0

@@ -75,8 +75,22 @@ def run(args) -> int:
     print(f"bench run: cycle-by-cycle figure {figure}", file=sys.stderr)
     print(out)
     if args.analyse:
+        if result.transient_from_cycle is not None:
+            _transient(out, result, path.name)
         return _analyse(out)
     return 0
+
+
+def _transient(out: Path, result, name: str) -> None:
+    """Per-cycle second law of the transient (``transient.csv``, Figs. 11-13) from the plant's trace."""
+    from bench_reports.transient import write_transient
+    from sim_core.second_law.transient import analyse_plant_trace
+
+    rows = analyse_plant_trace(result.plant).rows()
+    speed = [(int(c["cycle"]), float(c["speed_rpm"])) for c in result.plant.cycles
+             if c["cycle"] >= result.transient_from_cycle]
+    paths = write_transient(out, rows, speed, f"{name}:")
+    print(f"bench run: transient second law: {len(rows)} cylinder cycles -> {paths[0]}", file=sys.stderr)
 
 
 def _analyse(out: Path) -> int:

@@ -154,6 +154,7 @@ class Plant:
         self._records: collections.deque = collections.deque(maxlen=max(self.record_cycles, 1))
         self.on_cycle: list[Callable[[dict], None]] = []
         self._trace: list | None = None
+        self._trace_prev: BlockOutputs | None = None
 
     @classmethod
     def resume(cls, snapshot, swept_volume_m3: float, record_cycles: int = 2) -> "Plant":
@@ -166,6 +167,12 @@ class Plant:
     def start_trace(self) -> None:
         """From now on keep every block (for ``trace()``: compact per-degree channels of the whole run)."""
         self._trace = []
+        self._trace_prev = self.prev
+
+    def trace_blocks(self) -> tuple:
+        """``(block before the trace, [every block since start_trace()])``: the full block records (the
+        first element's last samples are the start states, as block 0 of a graph run)."""
+        return getattr(self, "_trace_prev", None), list(self._trace or [])
 
     def trace(self) -> dict[str, np.ndarray]:
         """Compact per-degree channels (shaft, rack, manifolds, T/C, chamber pressures) since start_trace."""
