@@ -15,6 +15,7 @@ EXECUTABLES = {
     "daq": "bench_nodes.daq:main",
     "recorder": "bench_nodes.recorder:main",
     "player": "bench_nodes.player:main",
+    "live_view": "bench_nodes.live_view:main",
 }
 
 

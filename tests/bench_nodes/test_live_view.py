@@ -1,0 +1,81 @@
+"""The live view on a running graph: a client speaking the Foxglove WebSocket protocol subscribes to
+/shaft/state and /cylinder_1/state (raw CDR channels with their ros2msg schemas) and to a per-degree channel,
+and receives messages that decode (rosbags' independent CDR implementation) to plausible block records."""
+import json
+import socket
+from pathlib import Path
+
+import pytest
+from foxglove_client import FoxgloveClient
+
+from bench_wire import messages as msg_defs
+from bench_wire import topics
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[2]
+PER_DEGREE = "/live/cylinder_1/state"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _snapshot(tmp_path, block_deg=10):
+    from sim_core.run import snapshot
+    from sim_core.run.scenario_config import load_scenario
+    from sim_core.run.scenarios import build_plant
+
+    loaded = load_scenario(ROOT / "config/scenarios/steady.yaml", [f"block_deg={block_deg}"])
+    plant = build_plant(loaded.engine, loaded.scenario)
+    plant.run_blocks(720 // block_deg)
+    return snapshot.save(snapshot.take(plant), tmp_path / "snapshot.pkl")
+
+
+def test_a_foxglove_client_receives_decodable_bench_messages_while_the_graph_runs(tmp_path):
+    from bench_bringup.launcher import launch_graph
+    from bench_nodes import live_view
+
+    snap = _snapshot(tmp_path)
+    port = _free_port()
+    wanted = [topics.SHAFT, topics.cylinder_state(1), PER_DEGREE]
+    client = FoxgloveClient(port, wanted, want=5)
+    client.start()
+    run = launch_graph(snap, 8 * 72, log_dir=tmp_path, extra=[live_view.process(port)])
+    client.join(timeout=60)
+    log = (tmp_path / "live_view.log").read_text()
+    assert run.ok, {n: (rc, run.stderr[n][-2000:]) for n, rc in run.returncodes.items() if rc}
+    assert client.error is None, f"{client.error!r}\n{log[-2000:]}"
+    assert client.server_info is not None
+    got = {t: len(m) for t, m in client.messages.items()}
+    assert all(n >= 5 for n in got.values()), (got, log[-2000:])
+
+    store = msg_defs.rosbags_typestore()
+    for topic, type_name in ((topics.SHAFT, "bench_msgs/msg/ShaftState"),
+                             (topics.cylinder_state(1), "bench_msgs/msg/CylinderState")):
+        ch = client.channels[topic]
+        assert (ch["encoding"], ch["schemaName"], ch["schemaEncoding"]) == ("cdr", type_name, "ros2msg")
+        assert "BlockHeader header" in ch["schema"] and "MSG: bench_msgs/BlockHeader" in ch["schema"]
+        stamps = []
+        for log_time, payload in client.messages[topic]:
+            msg = store.deserialize_cdr(payload, type_name)
+            n = int(msg.header.n_deg)
+            stamps.append(log_time)
+            assert log_time == msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+            if topic == topics.SHAFT:
+                if msg.header.block_index > 0:
+                    assert n == 10 and len(msg.time_s) == n
+                assert all(900 < w * 30 / 3.141592653589793 < 1500 for w in msg.speed_rad_s)
+            else:
+                assert msg.cylinder == 1 and (len(msg.main.p_pa) == n or msg.header.block_index == 0)
+                assert all(0.5e5 < p < 200e5 for p in msg.main.p_pa)
+        assert stamps == sorted(stamps)
+    # the per-degree channel: one JSON sample per degree, timed by the shaft, pressures that plot directly
+    ch = client.channels[PER_DEGREE]
+    assert ch["encoding"] == "json"
+    samples = [(t, json.loads(p)) for t, p in client.messages[PER_DEGREE]]
+    assert all({"main_p_pa", "pre_p_pa", "crank_angle_deg"} <= set(s) for _, s in samples)
+    times = [t for t, _ in samples]
+    assert times == sorted(times) and len(set(times)) == len(times)
+    assert "messages forwarded" in log
