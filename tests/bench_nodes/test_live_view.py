@@ -71,11 +71,62 @@ def test_a_foxglove_client_receives_decodable_bench_messages_while_the_graph_run
                 assert msg.cylinder == 1 and (len(msg.main.p_pa) == n or msg.header.block_index == 0)
                 assert all(0.5e5 < p < 200e5 for p in msg.main.p_pa)
         assert stamps == sorted(stamps)
-    # the per-degree channel: one JSON sample per degree, timed by the shaft, pressures that plot directly
+    # the per-degree channel: one CDR sample per degree, schema from the advertisement, timed by the shaft
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
     ch = client.channels[PER_DEGREE]
-    assert ch["encoding"] == "json"
-    samples = [(t, json.loads(p)) for t, p in client.messages[PER_DEGREE]]
-    assert all({"main_p_pa", "pre_p_pa", "crank_angle_deg"} <= set(s) for _, s in samples)
+    assert (ch["encoding"], ch["schemaEncoding"]) == ("cdr", "ros2msg")
+    flat = get_typestore(Stores.ROS2_JAZZY)
+    flat.register(get_types_from_msg(ch["schema"], ch["schemaName"]))
+    samples = [(t, flat.deserialize_cdr(p, ch["schemaName"])) for t, p in client.messages[PER_DEGREE]]
+    for t, s in samples:
+        assert t == round(s.time_s * 1e9)
+        assert 0.5 < s.main_p_bar < 200 and 0.5 < s.pre_p_bar < 200 and 250 < s.main_t_k < 3000
+        assert 0 <= s.crank_angle_deg < 720
     times = [t for t, _ in samples]
     assert times == sorted(times) and len(set(times)) == len(times)
+    phis = [s.crank_angle_deg for _, s in samples]
+    assert all((b - a) % 720 == 1 for a, b in zip(phis, phis[1:])), phis   # consecutive degrees
     assert "messages forwarded" in log
+
+
+def test_the_foxglove_layout_plots_fields_that_exist():
+    from bench_nodes.live_view import FLAT_FIELDS, LIVE_PREFIX
+    from bench_wire import messages
+
+    layout = json.loads((ROOT / "config/foxglove_layout.json").read_text())
+    types = {topics.DAQ_CYCLE: "CycleSummary", topics.STATUS: "BenchStatus"}
+    paths = [p["value"] for cfg in layout["configById"].values() for p in cfg.get("paths", [])]
+    assert len(paths) >= 15
+    for path in paths:
+        topic, _, field = path.partition(".")
+        field = field.split("[")[0]
+        if topic.startswith(LIVE_PREFIX):
+            assert field in {n for n, _, _ in FLAT_FIELDS[topic[len(LIVE_PREFIX):]]}, path
+        else:
+            text = messages.definition(f"bench_msgs/msg/{types[topic]}")
+            assert any(line.split()[1:2] == [field] for line in text.splitlines() if line and line[0] != "#"), path
+
+
+def test_bench_replay_live_serves_the_replayed_messages_byte_for_byte(tmp_path):
+    import subprocess
+    import sys
+
+    from bag_samples import messages, topic_of, write_bag
+
+    items = messages(per_topic=40)
+    write_bag(tmp_path / "bag", items)
+    shaft = topic_of("bench_msgs/msg/ShaftState")
+    port = _free_port()
+    client = FoxgloveClient(port, [shaft], want=3)
+    client.start()
+    proc = subprocess.run([sys.executable, "-m", "bench", "replay", str(tmp_path / "bag"), "--rate", "0.02",
+                           "--live", str(port)], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    client.join(timeout=30)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "Foxglove WebSocket server on" in proc.stderr
+    assert client.error is None, repr(client.error)
+    got = [payload for _, payload in client.messages[shaft]]
+    assert len(got) == 3, proc.stderr[-2000:]
+    recorded = {data for topic, _, _, data, _ in items if topic == shaft}
+    assert all(p in recorded for p in got)

@@ -14,14 +14,18 @@ MESSAGE_DATA = 0x01
 class FoxgloveClient(threading.Thread):
     """Connects to ``ws://host:port`` (retrying until ``connect_timeout_s``), subscribes to ``topics`` as they
     are advertised and keeps up to ``want`` messages per topic: ``messages[topic] = [(log_time_ns, payload)]``,
-    ``channels[topic]`` = the advertised channel (encoding, schemaName, schema, schemaEncoding)."""
+    ``channels[topic]`` = the advertised channel (encoding, schemaName, schema, schemaEncoding).
+    ``topics = None``: every advertised channel, counted in ``received`` (nothing kept) until the server closes
+    or ``run_timeout_s``."""
 
     def __init__(self, port: int, topics, want: int = 5, host: str = "127.0.0.1", connect_timeout_s: float = 120.0,
                  run_timeout_s: float = 300.0):
         super().__init__(daemon=True)
         self.url = f"ws://{host}:{port}"
-        self.topics = list(topics)
+        self.all = topics is None
+        self.topics = [] if topics is None else list(topics)
         self.want = want
+        self.received = 0
         self.connect_timeout_s = connect_timeout_s
         self.run_timeout_s = run_timeout_s
         self.channels: dict = {}
@@ -30,6 +34,8 @@ class FoxgloveClient(threading.Thread):
         self.error: BaseException | None = None
 
     def done(self) -> bool:
+        if self.all:
+            return False
         return all(len(self.messages[t]) >= self.want for t in self.topics)
 
     def run(self) -> None:
@@ -53,10 +59,24 @@ class FoxgloveClient(threading.Thread):
     async def _main(self) -> None:
         conn = await self._connect()
         subs: dict[int, str] = {}
+        since: dict[str, float] = {}
         next_id = 1
         deadline = time.monotonic() + self.run_timeout_s
         try:
             while not self.done() and time.monotonic() < deadline:
+                # a subscription sent right after the advertisement can reach the server before it knows the
+                # channel ("unknown channel"): subscribe again when nothing came for a while
+                for topic, t in list(since.items()):
+                    if not self.messages.get(topic) and time.monotonic() - t > 3.0:
+                        old = [i for i, tp in subs.items() if tp == topic]
+                        for i in old:
+                            del subs[i]
+                        await conn.write_message(json.dumps({"op": "unsubscribe", "subscriptionIds": old}))
+                        subs[next_id] = topic
+                        await conn.write_message(json.dumps({"op": "subscribe", "subscriptions": [
+                            {"id": next_id, "channelId": self.channels[topic]["id"]}]}))
+                        next_id += 1
+                        since[topic] = time.monotonic()
                 try:
                     frame = await asyncio.wait_for(conn.read_message(), timeout=1.0)
                 except asyncio.TimeoutError:
@@ -70,15 +90,19 @@ class FoxgloveClient(threading.Thread):
                     elif op.get("op") == "advertise":
                         new = []
                         for ch in op["channels"]:
-                            if ch["topic"] in self.topics and ch["topic"] not in self.channels:
+                            if (self.all or ch["topic"] in self.topics) and ch["topic"] not in self.channels:
                                 self.channels[ch["topic"]] = ch
                                 subs[next_id] = ch["topic"]
+                                since[ch["topic"]] = time.monotonic()
                                 new.append({"id": next_id, "channelId": ch["id"]})
                                 next_id += 1
                         if new:
                             await conn.write_message(json.dumps({"op": "subscribe", "subscriptions": new}))
                     continue
                 if frame[0] == MESSAGE_DATA:
+                    self.received += 1
+                    if self.all:
+                        continue
                     sub_id, log_time = struct.unpack_from("<IQ", frame, 1)
                     topic = subs.get(sub_id)
                     if topic is not None and len(self.messages[topic]) < self.want:

@@ -12,9 +12,9 @@
   stamp for stamped types (``bench_bag.order``), else the live view's clock.
 * **Per-degree channels** (``flatten``, default on).  A block message carries K samples per field; Foxglove's
   Plot would only show its first sample per message.  For the block topics (shaft, brake, air path, pump,
-  cylinders) the live view also publishes ``/live<topic>`` (``/live/cylinder_1/state`` ...): one JSON message
-  per degree with every per-degree field of the block (nested fields flattened as ``main.p_pa`` ->
-  ``main_p_pa``; species arrays left out), stamped with the shaft's simulation time of that degree (the
+  cylinders) the live view also publishes ``/live<topic>`` (``/live/cylinder_1/state`` ...): one small CDR
+  message per degree (schema ``bench_live/msg/<Topic>Degree``: ``time_s`` and the fields of ``FLAT_FIELDS``
+  in plotting units -- rpm, bar, K, mm, N m), stamped with the shaft's simulation time of that degree (the
   shaft block of the same block index), so the per-degree pressures plot as time series.
 
 Parameters: ``port`` (8765; 0 = any free port, printed), ``host`` (127.0.0.1), ``topics`` (default: every
@@ -24,10 +24,12 @@ starts and stops with the others (docs/live.md).
 """
 from __future__ import annotations
 
+import math
 import signal
 import sys
 import threading
 
+import numpy as np
 import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -38,7 +40,6 @@ from bench_nodes.lockstep import make_executor
 from bench_wire import topics
 
 DEFAULT_PORT = 8765
-BLOCK_TOPICS = (topics.SHAFT, topics.BRAKE, topics.AIRPATH, topics.PUMP) + topics.CYLINDERS
 LIVE_PREFIX = "/live"
 MAX_PENDING_BLOCKS = 64
 
@@ -51,6 +52,41 @@ def process(port: int = DEFAULT_PORT, host: str = "127.0.0.1", name: str = "live
             name)
 
 
+def start_process(port: int = DEFAULT_PORT, host: str = "127.0.0.1", flatten: bool = True,
+                  timeout_s: float = 60.0, log=None):
+    """Start a live-view process and wait until its server listens; returns the ``Popen`` (stop it with
+    ``stop_process``). Its output goes to ``log`` (a file; default: inherited)."""
+    import subprocess
+    import time
+
+    cmd, _ = process(port, host, flatten=flatten)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=log, text=True, start_new_session=True)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if not line:
+            break
+        if "Foxglove WebSocket server on" in line:
+            print(line.rstrip(), file=sys.stderr, flush=True)
+            return proc
+    stop_process(proc)
+    raise RuntimeError(f"live_view did not start its server on {host}:{port} (exit code {proc.returncode})")
+
+
+def stop_process(proc, timeout_s: float = 10.0) -> int:
+    """SIGINT the live-view process, wait for it (kill after ``timeout_s``); its exit code."""
+    import subprocess
+
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    return proc.returncode
+
+
 def live_qos(offered: list, depth: int) -> QoSProfile:
     """Best effort, keep last ``depth``; transient local only if every publisher offers it (latched status)."""
     latched = bool(offered) and all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
@@ -58,60 +94,80 @@ def live_qos(offered: list, depth: int) -> QoSProfile:
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
 
-def per_degree_fields(msg, n: int, prefix: str = "") -> dict:
-    """The per-degree arrays (length ``n``) of a deserialized block message, nested names joined by '_'."""
-    import numpy as np
+RPM = 30.0 / math.pi
+# per-degree channels: topic -> [(channel field, message field, scale)]; time_s comes from the shaft
+FLAT_FIELDS = {
+    topics.SHAFT: [("speed_rpm", "speed_rad_s", RPM), ("engine_torque_nm", "engine_torque_nm", 1.0),
+                   ("friction_torque_nm", "friction_torque_nm", 1.0)],
+    topics.BRAKE: [("brake_lever", "brake_lever", 1.0), ("load_torque_nm", "load_torque_nm", 1.0),
+                   ("load_pct", "load_pct", 1.0)],
+    topics.AIRPATH: [("boost_bar", "intake_p_pa", 1e-5), ("intake_t_k", "intake_t_k", 1.0),
+                     ("exhaust_bar", "exhaust_p_pa", 1e-5), ("tc_speed_rpm", "tc_speed_rad_s", RPM)],
+    topics.PUMP: [("rack_mm", "rack_mm", 1.0)],
+    **{t: [("crank_angle_deg", "crank_angle_deg", 1.0), ("main_p_bar", "main.p_pa", 1e-5),
+           ("pre_p_bar", "pre.p_pa", 1e-5), ("main_t_k", "main.t_k", 1.0), ("pre_t_k", "pre.t_k", 1.0)]
+       for t in topics.CYLINDERS},
+}
+CDR_LE = b"\x00\x01\x00\x00"
 
-    out = {}
-    for name in getattr(msg, "__dataclass_fields__", {}):
-        if name == "header":
-            continue
-        v = getattr(msg, name)
-        if isinstance(v, np.ndarray):
-            if v.ndim == 1 and len(v) == n and v.dtype.kind in "fiu":
-                out[prefix + name] = v
-        elif hasattr(v, "__dataclass_fields__"):
-            out.update(per_degree_fields(v, n, f"{prefix}{name}_"))
-    return out
+
+def flat_schema(topic: str) -> tuple[str, str]:
+    """``(name, ros2msg text)`` of the per-degree channel of ``topic``: float64 fields, time_s first."""
+    stem = "".join(w.capitalize() for w in topic.strip("/").replace("/", "_").split("_"))
+    lines = ["float64 time_s  # simulation time at the end of the degree [s]"]
+    lines += [f"float64 {name}" for name, _, _ in FLAT_FIELDS[topic]]
+    return f"bench_live/msg/{stem}Degree", "\n".join(lines) + "\n"
 
 
 class Flattener:
-    """Per-degree JSON samples of the block topics, timed by the shaft's ``time_s`` of the same block."""
+    """Per-degree samples of the block topics (``FLAT_FIELDS``), timed by the shaft's ``time_s`` of the same
+    block index: one small CDR message (float64 fields) per degree. Decoding uses bench_wire's fast codec
+    (numpy views on the received bytes), so a block costs a few microseconds per degree."""
 
-    def __init__(self, emit):
-        from bench_wire import messages as msg_defs
+    def __init__(self, emit, classes: dict):
+        from bench_wire.codec import MessageCodec
 
-        self.store = msg_defs.rosbags_typestore()
-        self.emit = emit                     # emit(topic, dict, log_time_ns)
-        self.times: dict[int, list] = {}     # block index -> shaft time_s per degree [ns]
-        self.pending: dict[int, list] = {}   # block index -> [(topic, fields)] waiting for the shaft
+        self.emit = emit                     # emit(topic, cdr bytes, log_time_ns)
+        self.codecs = {t: MessageCodec(cls) for t, cls in classes.items() if t in FLAT_FIELDS}
+        self.times: dict[int, np.ndarray] = {}     # block index -> shaft time_s per degree
+        self.pending: dict[int, list] = {}         # block index -> [(topic, columns)] waiting for the shaft
 
-    def feed(self, topic: str, type_name: str, raw: bytes) -> None:
-        msg = self.store.deserialize_cdr(bytes(raw), type_name)
-        b, n = int(msg.header.block_index), max(int(msg.header.n_deg), 1)
-        fields = per_degree_fields(msg, n)
-        if not fields:
+    def feed(self, topic: str, raw) -> None:
+        from bench_wire.codec import aligned_copy
+        from bench_wire.header import read_header
+
+        codec = self.codecs.get(topic)
+        if codec is None:
             return
+        header = read_header(raw)
+        if header.block_index == 0:          # the initial state: not a block of degrees
+            return
+        b = int(header.block_index)
+        data = aligned_copy(raw)
+        spec = FLAT_FIELDS[topic]
+        want = [m for _, m, _ in spec] + (["time_s"] if topic == topics.SHAFT else [])
+        arrays = codec.decode_fields(data, want)
+        cols = [np.asarray(arrays[m], dtype=np.float64) * k for _, m, k in spec]
         if topic == topics.SHAFT:
-            self.times[b] = [int(round(t * 1e9)) for t in msg.time_s]
-            self._emit(topic, fields, self.times[b])
-            for t, f in self.pending.pop(b, []):
-                self._emit(t, f, self.times[b])
+            self.times[b] = np.asarray(arrays["time_s"], dtype=np.float64).copy()
+            self._emit(topic, cols, self.times[b])
+            for t, c in self.pending.pop(b, []):
+                self._emit(t, c, self.times[b])
             for old in [k for k in self.times if k < b - MAX_PENDING_BLOCKS]:
                 del self.times[old]
             for old in [k for k in self.pending if k < b - MAX_PENDING_BLOCKS]:
                 del self.pending[old]
         elif b in self.times:
-            self._emit(topic, fields, self.times[b])
+            self._emit(topic, cols, self.times[b])
         else:
-            self.pending.setdefault(b, []).append((topic, fields))
+            self.pending.setdefault(b, []).append((topic, cols))
 
-    def _emit(self, topic: str, fields: dict, times_ns: list) -> None:
-        names = list(fields)
-        for i, t in enumerate(times_ns):
-            if i >= len(next(iter(fields.values()))):
-                break
-            self.emit(LIVE_PREFIX + topic, {k: float(fields[k][i]) for k in names}, t)
+    def _emit(self, topic: str, cols: list, times_s: np.ndarray) -> None:
+        n = min(len(times_s), *(len(c) for c in cols))
+        rows = np.column_stack([times_s[:n], *(c[:n] for c in cols)])
+        stamps = np.rint(times_s[:n] * 1e9).astype(np.int64)
+        for row, t in zip(rows, stamps):
+            self.emit(LIVE_PREFIX + topic, CDR_LE + row.tobytes(), int(t))
 
 
 class LiveView(Node):
@@ -136,10 +192,11 @@ class LiveView(Node):
                                             message_backlog_size=int(self.get_parameter("backlog").value))
         self.port = self.server.port
         self.channels: dict = {}
-        self.json_channels: dict = {}
+        self.flat_channels: dict = {}
         self._subs: dict = {}
         self.messages_forwarded = 0
-        self.flattener = Flattener(self._log_json) if self.get_parameter("flatten").value else None
+        self.flatten = bool(self.get_parameter("flatten").value)
+        self.flattener = None
         self.create_timer(0.5, self.discover)
         self.discover()
         print(f"live_view: Foxglove WebSocket server on ws://{self.get_parameter('host').value}:{self.port}",
@@ -171,7 +228,9 @@ class LiveView(Node):
             self.channels[topic] = foxglove.Channel(topic, schema=schema, message_encoding="cdr",
                                                     context=self.fox_context)
             stamped = bag_order.is_stamped(type_name)
-            flat = self.flattener is not None and topic in BLOCK_TOPICS
+            flat = self.flatten and topic in FLAT_FIELDS
+            if flat:
+                self._flat_channel(topic, cls)
             self._subs[topic] = self.create_subscription(
                 cls, topic, lambda raw, t=topic, n=type_name, s=stamped, f=flat: self.on_message(t, n, raw, s, f),
                 live_qos([i.qos_profile for i in infos], self.depth), raw=True)
@@ -183,16 +242,23 @@ class LiveView(Node):
         self.channels[topic].log(bytes(raw), log_time=t)
         self.messages_forwarded += 1
         if flat:
-            self.flattener.feed(topic, type_name, raw)
+            self.flattener.feed(topic, raw)
 
-    def _log_json(self, topic: str, sample: dict, t_ns: int) -> None:
+    def _flat_channel(self, topic: str, cls) -> None:
         import foxglove
 
-        ch = self.json_channels.get(topic)
-        if ch is None:
-            schema = {"type": "object", "properties": {k: {"type": "number"} for k in sample}}
-            ch = self.json_channels[topic] = foxglove.Channel(topic, schema=schema, context=self.fox_context)
-        ch.log(sample, log_time=t_ns)
+        name, text = flat_schema(topic)
+        schema = foxglove.Schema(name=name, encoding=fmt.SCHEMA_ENCODING, data=text.encode())
+        self.flat_channels[LIVE_PREFIX + topic] = foxglove.Channel(LIVE_PREFIX + topic, schema=schema,
+                                                                   message_encoding="cdr", context=self.fox_context)
+        if self.flattener is None:
+            self.flattener = Flattener(self._log_flat, {})
+        from bench_wire.codec import MessageCodec
+
+        self.flattener.codecs[topic] = MessageCodec(cls)
+
+    def _log_flat(self, topic: str, data: bytes, t_ns: int) -> None:
+        self.flat_channels[topic].log(data, log_time=t_ns)
 
     def close(self) -> None:
         self.server.stop()
