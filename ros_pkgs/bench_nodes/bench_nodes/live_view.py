@@ -5,7 +5,8 @@
   last** (``depth``): a best-effort reader sends no acknowledgements, so a slow live view loses samples
   instead of applying the lock-step topics' keep-all back-pressure.  It is not one of the graph's expected
   subscribers, so the physics never waits for it to appear either; the server's own queue per client
-  (``backlog`` messages) drops the oldest data when a client is slow.
+  (``backlog`` messages) drops the oldest data when a client is slow; the process runs at a lower CPU
+  priority (``NICE``), so on a busy machine the physics processes get the cores first.
 * **Raw channels.** Each topic becomes a Foxglove channel of the same name, message encoding ``cdr``,
   schema = the ``ros2msg`` definition rosbag2 stores (``bench_bag.format.full_definition``: the .msg text and
   its dependencies), so the Foxglove app decodes them like a ROS 2 bag.  Log time: the message's simulation
@@ -264,7 +265,13 @@ class LiveView(Node):
         self.server.stop()
 
 
+NICE = 10   # the live view yields the CPU to the physics processes (os.nice increment)
+
+
 def main(argv=None) -> int:
+    import os
+
+    os.nice(NICE)
     rclpy.init(args=["live_view", *(sys.argv[1:] if argv is None else argv)])
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
