@@ -4,7 +4,8 @@ connected and subscribed to every channel, raw and per-degree).
     .venv/bin/python benchmarks/bench_live_view.py [--cycles 8] [--block-deg 10] [--repeat 2]
 
 RTF = simulated time / the dyno's block-exchange wall time (bench_graph.py's measure). Runs alternate
-without / with, to share the machine's noise. Prints figures; asserts nothing.
+without / with, to share the machine's noise. The client runs in this process at nice +10 (the Foxglove app
+would run on another machine). Prints figures; asserts nothing.
 """
 from __future__ import annotations
 
@@ -43,7 +44,7 @@ def run_once(plant, cycles: int, live: str, tmp: Path) -> tuple[float, int]:
     extra, client = [], None
     if live:
         port = _free_port()
-        client = FoxgloveClient(port, None, run_timeout_s=600)
+        client = FoxgloveClient(port, None, run_timeout_s=600, nice=10)   # the app would run elsewhere
         client.start()
         extra = [live_view.process(port, flatten=live == "flatten")]
     run = launcher.launch_graph(snap, n_blocks, extra=extra, log_dir=run_dir)

@@ -19,8 +19,9 @@ class FoxgloveClient(threading.Thread):
     or ``run_timeout_s``."""
 
     def __init__(self, port: int, topics, want: int = 5, host: str = "127.0.0.1", connect_timeout_s: float = 120.0,
-                 run_timeout_s: float = 300.0):
+                 run_timeout_s: float = 300.0, nice: int = 0):
         super().__init__(daemon=True)
+        self.nice = nice          # Linux: lower this thread's CPU priority (a viewer is not the bench)
         self.url = f"ws://{host}:{port}"
         self.all = topics is None
         self.topics = [] if topics is None else list(topics)
@@ -39,6 +40,10 @@ class FoxgloveClient(threading.Thread):
         return all(len(self.messages[t]) >= self.want for t in self.topics)
 
     def run(self) -> None:
+        import os
+
+        if self.nice:
+            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), self.nice)
         try:
             asyncio.run(self._main())
         except BaseException as exc:  # reported by the test
