@@ -30,6 +30,9 @@ def add_arguments(p) -> None:
                         "analyser cycles)")
     p.add_argument("--domain", type=int, metavar="N", help="ROS domain of this bench (0..232; default: "
                    "ROS_DOMAIN_ID), so that two benches on one host do not meet")
+    p.add_argument("--live", nargs="?", type=int, const=8765, default=None, metavar="PORT",
+                   help="serve the bench topics to the Foxglove app on a WebSocket server (default port 8765; "
+                        "docs/live.md)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines")
 
 
@@ -49,7 +52,7 @@ def run(args) -> int:
         raise ConfigError(f"--domain = {args.domain}: must be a ROS domain id in 0..232")
     options = UpOptions(quiet=args.quiet, record=not args.no_record, bag=Path(args.out) if args.out else None,
                         cycles=args.cycles, ramp=not args.no_ramp, single_process=args.single_process,
-                        profile=args.profile, domain=args.domain)
+                        profile=args.profile, domain=args.domain, live_port=args.live)
     result = bench_up(loaded, path.stem, options)
     if result.graph.interrupted:
         print("bench up: interrupted: every node was stopped", file=sys.stderr)

@@ -34,20 +34,19 @@ def run_once(plant, cycles: int, live: str, tmp: Path) -> tuple[float, int]:
     """One graph run; ``live``: "" (no live view), "raw" or "flatten" (raw + per-degree channels)."""
     from foxglove_client import FoxgloveClient
 
-    from bench_bringup import launcher
-    from bench_nodes import live_view
+    from bench_bringup import graph, launcher
     from sim_core.run import snapshot
 
     run_dir = Path(tempfile.mkdtemp(dir=tmp))
     snap = snapshot.save(snapshot.take(plant), run_dir / "snapshot.pkl")
     n_blocks = cycles * 720 // plant.K
-    extra, client = [], None
+    nodes, client = graph.physics_nodes(), None
     if live:
         port = _free_port()
         client = FoxgloveClient(port, None, run_timeout_s=600, nice=10)   # the app would run elsewhere
         client.start()
-        extra = [live_view.process(port, flatten=live == "flatten")]
-    run = launcher.launch_graph(snap, n_blocks, extra=extra, log_dir=run_dir)
+        nodes.append(graph.live_view_node(port, flatten=live == "flatten"))
+    run = launcher.launch_graph(nodes, snap, n_blocks, log_dir=run_dir)
     if not run.ok:
         raise RuntimeError({n: run.stderr[n][-500:] for n, rc in run.returncodes.items() if rc})
     wall = float(re.search(r"lockstep: dyno \d+ blocks in ([0-9.]+) s", run.stderr["dyno"]).group(1))

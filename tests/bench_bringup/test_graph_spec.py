@@ -52,7 +52,14 @@ def test_node_parameters_carry_the_gate_the_snapshot_and_the_run_length(tmp_path
     assert daq["snapshot"] == str(snap) and "stop_after_blocks" not in daq
     analyser = launcher.node_parameters(by["analyser"], nodes, snap, 42, external={topics.ANALYSER_RATES: 2})
     assert analyser["expected_subscribers"] == [f"{topics.ANALYSER_RATES}=3", f"{topics.ANALYSER_CYCLE}=1"]
-    assert launcher.node_parameters(by["bench_console"], nodes, snap, 42)["expected_subscribers"] == [""]
+    assert "expected_subscribers" not in launcher.node_parameters(by["bench_console"], nodes, snap, 42)
+
+
+def test_the_live_view_is_started_but_never_gates_the_graph():
+    plain, live = graph.bench_graph(), graph.bench_graph(live_port=9001)
+    assert _counts(plain) == _counts(live)
+    viewer = next(n for n in live if n.role == "viewer")
+    assert viewer.executable == "live_view" and viewer.parameters["port"] == 9001 and not viewer.subscribes
 
 
 def test_the_recorder_records_every_topic_once_and_the_observers_outputs():

@@ -34,15 +34,15 @@ def _snapshot(tmp_path, block_deg=10):
 
 
 def test_a_foxglove_client_receives_decodable_bench_messages_while_the_graph_runs(tmp_path):
+    from bench_bringup import graph
     from bench_bringup.launcher import launch_graph
-    from bench_nodes import live_view
 
     snap = _snapshot(tmp_path)
     port = _free_port()
     wanted = [topics.SHAFT, topics.cylinder_state(1), PER_DEGREE]
     client = FoxgloveClient(port, wanted, want=5)
     client.start()
-    run = launch_graph(snap, 8 * 72, log_dir=tmp_path, extra=[live_view.process(port)])
+    run = launch_graph(graph.physics_nodes() + [graph.live_view_node(port)], snap, 8 * 72, log_dir=tmp_path)
     client.join(timeout=60)
     log = (tmp_path / "live_view.log").read_text()
     assert run.ok, {n: (rc, run.stderr[n][-2000:]) for n, rc in run.returncodes.items() if rc}

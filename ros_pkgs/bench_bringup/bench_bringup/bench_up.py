@@ -33,7 +33,7 @@ class RunPlan:
 
 
 def plan_run(loaded, scenario_name: str, progress=None, cycles: int | None = None, record: bool = True,
-             bag: Path | None = None, profile: str = "full") -> RunPlan:
+             bag: Path | None = None, profile: str = "full", live_port: int | None = None) -> RunPlan:
     """The documented first step of every graph run (``bench up`` and the launch file): solve the initial state
     in-process (sim_core.run.initial_state.prepare), write it into the run folder, take the graph spec."""
     from bench_bringup import graph, launcher
@@ -45,7 +45,8 @@ def plan_run(loaded, scenario_name: str, progress=None, cycles: int | None = Non
     run_dir.mkdir(parents=True, exist_ok=True)
     snap_path = snapshot.save(snap, run_dir / "snapshot.pkl")
     recording = launcher.Recording(bag, {**snap.meta, "git_revision": git_revision()}) if record else None
-    return RunPlan(graph.bench_graph(record=record, profile=profile), snap, snap_path, run_dir, recording)
+    nodes = graph.bench_graph(record=record, profile=profile, live_port=live_port)
+    return RunPlan(nodes, snap, snap_path, run_dir, recording)
 
 
 @dataclass(frozen=True)
@@ -60,6 +61,7 @@ class UpOptions:
     single_process: bool = False     # all physics nodes in one process
     profile: str = "full"            # what the recorder keeps (bench_bringup.graph.PROFILES)
     domain: int | None = None        # ROS_DOMAIN_ID of every node and the console (default: the environment's)
+    live_port: int | None = None     # serve the topics to the Foxglove app on this port (docs/live.md)
 
 
 @dataclass
@@ -94,7 +96,8 @@ def bench_up(loaded, scenario_name: str, options: UpOptions = UpOptions()) -> Up
                   f"torque {s['torque_nm']:7.1f} N m  residual {residual:.2e}", file=sys.stderr, flush=True)
 
     record = options.record
-    plan = plan_run(loaded, scenario_name, progress, options.cycles, record, options.bag, options.profile)
+    plan = plan_run(loaded, scenario_name, progress, options.cycles, record, options.bag, options.profile,
+                    options.live_port)
     snap, nodes, bag = plan.snapshot, plan.nodes, plan.recording.bag if record else None
     n_cycles = snap.run_blocks // (720 // sc.block_deg)
     print(f"bench up: graph of {sum(n.role == 'physics' for n in nodes)} physics nodes + "

@@ -22,7 +22,7 @@ class NodeSpec:
 
     name: str
     executable: str
-    role: str                                  # physics | observer | recorder | console
+    role: str                                  # physics | observer | recorder | viewer | console
     package: str = "bench_nodes"
     parameters: dict = field(default_factory=dict)   # fixed per-node ROS parameters (e.g. index)
     publishes: tuple = ()
@@ -71,16 +71,26 @@ def recorder_node(observers: list[NodeSpec], profile: str = "full") -> NodeSpec:
     return NodeSpec("recorder", "recorder", "recorder", subscribes=(*recorded, topics.CLOCK))
 
 
+def live_view_node(port: int, flatten: bool = True) -> NodeSpec:
+    """The Foxglove live view (bench_nodes.live_view): best-effort subscriptions of its own, so it subscribes to
+    nothing the start gates count and never holds the graph up (docs/live.md)."""
+    return NodeSpec("live_view", "live_view", "viewer", parameters={"port": int(port), "host": "127.0.0.1",
+                                                                    "flatten": bool(flatten)})
+
+
 CONSOLE = NodeSpec("bench_console", "console", "console", package="bench_bringup", subscribes=(topics.STATUS,))
 
 
 def bench_graph(record: bool = True, observers: bool = True, console: bool = True,
-                profile: str = "full") -> list[NodeSpec]:
-    """The nodes of a bench run: physics, the observers, the recorder (``profile``) and the console."""
+                profile: str = "full", live_port: int | None = None) -> list[NodeSpec]:
+    """The nodes of a bench run: physics, the observers, the recorder (``profile``), the live view (on
+    ``live_port``) and the console."""
     obs = observer_nodes() if observers else []
     nodes = physics_nodes() + obs
     if record:
         nodes.append(recorder_node(obs, profile))
+    if live_port is not None:
+        nodes.append(live_view_node(live_port))
     if console:
         nodes.append(CONSOLE)
     return nodes

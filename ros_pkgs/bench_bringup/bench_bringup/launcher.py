@@ -64,10 +64,11 @@ def node_parameters(node: NodeSpec, nodes: list[NodeSpec], snapshot_path: Path, 
         params.update(snapshot=str(snapshot_path), stop_after_blocks=n_blocks)
     elif node.executable == "daq":
         params.update(snapshot=str(snapshot_path))
-    counts = graph.subscriber_counts(nodes)
-    for topic, n in (external or {}).items():
-        counts[topic] += n
-    params["expected_subscribers"] = [f"{t}={counts[t]}" for t in node.publishes] or [""]
+    if node.role in ("physics", "observer"):   # the nodes with a start gate
+        counts = graph.subscriber_counts(nodes)
+        for topic, n in (external or {}).items():
+            counts[topic] += n
+        params["expected_subscribers"] = [f"{t}={counts[t]}" for t in node.publishes] or [""]
     return params
 
 
@@ -100,7 +101,7 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
         procs[name] = subprocess.Popen(cmd, env=env, stdout=logs[name], stderr=subprocess.STDOUT,
                                        start_new_session=True)
 
-    support = [n for n in nodes if n.role == "recorder"] + [n for n in nodes if n.role == "observer"]
+    support = [n for n in nodes if n.role == "recorder"] + [n for n in nodes if n.role in ("observer", "viewer")]
     for node in support:
         args = recorder_arguments(nodes, recording) if node.role == "recorder" else []
         start(node.name, node_command(node, node_parameters(node, nodes, snapshot_path, n_blocks, external), args))
@@ -113,6 +114,7 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
         for node, params in plan:
             start(node.name, node_command(node, params))
     support_names = [n.name for n in support]
+    watched = [n.name for n in support if n.role != "viewer"]   # a live view that fails does not end the run
     physics_names = [n for n in procs if n not in support_names]
 
     def stop(names, wait_s: float) -> None:
@@ -141,7 +143,7 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
         physics = ["physics"] if single_process else [n.name for n, _ in plan]
         deadline = t0 + timeout_s
         while any(procs[n].poll() is None for n in physics) and time.monotonic() < deadline and not interrupted:
-            dead = [n for n in support_names if procs[n].poll() not in (None, 0)]
+            dead = [n for n in watched if procs[n].poll() not in (None, 0)]
             if dead:  # an observer died (bad parameters, a crash): the physics would wait for it in vain
                 print(f"launcher: {', '.join(dead)} exited early; stopping the graph", file=sys.stderr)
                 break

@@ -47,7 +47,8 @@ MAX_PENDING_BLOCKS = 64
 
 def process(port: int = DEFAULT_PORT, host: str = "127.0.0.1", name: str = "live_view",
             flatten: bool = True) -> tuple[list[str], str]:
-    """``(command, name)`` of a live-view process for ``bench_bringup.launcher.launch_graph(extra=[...])``."""
+    """``(command, name)`` of a live-view process outside a graph (``start_process``; in a graph the launcher
+    starts ``bench_bringup.graph.live_view_node``)."""
     return ([sys.executable, "-m", "bench_nodes", "live_view", "--ros-args", "-r", f"__node:={name}",
              "-p", f"port:={int(port)}", "-p", f"host:={host}", "-p", f"flatten:={'true' if flatten else 'false'}"],
             name)
@@ -211,13 +212,13 @@ class LiveView(Node):
     def discover(self) -> None:
         import foxglove
 
-        from bench_nodes.recorder import message_class
+        from bench_wire.messages import rclpy_class
 
         for topic, types in self.get_topic_names_and_types():
             if topic in self._subs or not self._selected(topic):
                 continue
             infos = self.get_publishers_info_by_topic(topic)
-            cls = message_class(types[0]) if infos else None
+            cls = rclpy_class(types[0], missing_ok=True) if infos else None
             if cls is None:
                 continue
             type_name = types[0]
