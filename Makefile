@@ -7,10 +7,14 @@ PY := $(VENV)/bin/python
 DEPS_STAMP := $(VENV)/.stamp-deps
 MSGS_STAMP := $(VENV)/.stamp-msgs
 MSG_SOURCES := $(shell find msgs -type f 2>/dev/null) scripts/build_msgs.sh
+AMENT_STAMP := $(VENV)/.stamp-ament
+# what scripts/register_ament.py writes into the venv's ament index depends on these (launch files: linked)
+AMENT_SOURCES := $(wildcard ros_pkgs/*/package.xml) ros_pkgs/bench_nodes/bench_nodes/executables.py \
+                 $(wildcard ros_pkgs/bench_bringup/launch/*) scripts/register_ament.py
 
-.PHONY: setup demo test bench clean
+.PHONY: setup demo test bench env clean
 
-setup: $(MSGS_STAMP)
+setup: $(MSGS_STAMP) $(AMENT_STAMP)
 
 $(DEPS_STAMP): requirements.lock pyproject.toml
 	@test -x $(PY) || python3 -m venv $(VENV)
@@ -24,6 +28,19 @@ $(MSGS_STAMP): $(DEPS_STAMP) $(MSG_SOURCES)
 	@echo "building msgs/bench_msgs ..."
 	@scripts/build_msgs.sh
 	@touch $@
+
+# the ROS packages of ros_pkgs/ in the venv's ament index (ros2 pkg / run / launch find them)
+$(AMENT_STAMP): $(DEPS_STAMP) $(AMENT_SOURCES)
+	@$(PY) scripts/register_ament.py
+	@touch $@
+
+# how to use upstream ROS 2 tools with this venv
+env: setup
+	@echo "In bash:  source $(CURDIR)/setup.bash"
+	@echo "  exports AMENT_PREFIX_PATH (the venv: bench_wire, bench_nodes, bench_bringup, bench_msgs and the ROS"
+	@echo "  wheels), LD_LIBRARY_PATH (the venv's lib/ and the wheels' ros_*.libs), PATH (.venv/bin) and"
+	@echo "  ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set; then e.g.  ros2 run bench_nodes cylinder --ros-args -p index:=3"
+	@echo "  (the ros2 CLI and launch are not wheels: build them from source into another venv, see docs/)"
 
 demo: setup
 	$(PY) -m bench demo
