@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from bench_msgs.msg import AirPathState, BrakeState, CylinderState, PumpState, ShaftState
 
+from bench_nodes import parameters
 from bench_nodes.physics_node import PhysicsNode
 from bench_wire import topics
 from bench_wire.codec import RecordCodec
@@ -15,10 +16,9 @@ MANIFOLD_FIELDS = ("intake_p_pa", "intake_t_k", "intake_y", "exhaust_p_pa", "exh
 class CylinderNode(PhysicsNode):
     def __init__(self, **kwargs) -> None:
         super().__init__("cylinder", **kwargs)  # the launcher renames it cylinder_<i>
-        self.declare_parameter("index", 1)
-        self.index = int(self.get_parameter("index").value)
-        if not 1 <= self.index <= 6:
-            raise ValueError(f"parameter index = {self.index!r}: must be 1..6")
+        self.index = parameters.declare(
+            self, "index", 1, "cylinder number 1..6 (its crank phase and its topic /cylinder_<index>/state); "
+            "per run", read_only=True, min_value=1, max_value=6)
         self.cylinder = self.snap.components.cylinders[self.index - 1]
         self.codec = RecordCodec(CylinderOutput, CylinderState)
         self.shaft = RecordCodec(ShaftOutput, ShaftState, BrakeState)

@@ -23,6 +23,7 @@ from bench_msgs.srv import Hold, Stop
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rosgraph_msgs.msg import Clock
 
+from bench_nodes import parameters
 from bench_nodes.physics_node import PhysicsNode
 from bench_wire import convert, topics
 from bench_wire.codec import RecordCodec
@@ -54,7 +55,9 @@ def ramp_refusal(target_load_pct: float, duration_s: float, start_time_s: float 
 class DynoNode(PhysicsNode):
     def __init__(self, **kwargs) -> None:
         super().__init__("dyno", **kwargs)
-        self.declare_parameter("scenario", "")
+        self.scenario = parameters.declare(
+            self, "scenario", "", "name of the scenario of this run, reported in every /bench/status; per run",
+            read_only=True)
         self.dyno = self.snap.components.dyno
         self.codec = RecordCodec(ShaftOutput, ShaftState, BrakeState)
         self.cyl = RecordCodec(CylinderOutput, CylinderState)
@@ -66,14 +69,15 @@ class DynoNode(PhysicsNode):
         self.status_pub = self.add_output(topics.STATUS, BenchStatus, LATCHED)
         for topic in topics.CYLINDERS:
             self.add_input(topic, CylinderState)
-        self.declare_parameter("clock_period_s", 0.005)
-        self.declare_parameter("status_period_deg", 720)
-        self.clock_period_s = float(self.get_parameter("clock_period_s").value)
-        self.status_period_deg = int(self.get_parameter("status_period_deg").value)
-        if not (math.isfinite(self.clock_period_s) and self.clock_period_s >= 0.0):
-            raise ValueError(f"clock_period_s = {self.clock_period_s!r}: must be >= 0 s (0 = every block)")
-        if self.status_period_deg < 0:
-            raise ValueError(f"status_period_deg = {self.status_period_deg}: must be >= 0 deg (0 = every block)")
+        self._last_clock_s = -math.inf  # sim time of the last /clock message
+        self.clock_period_s = parameters.declare(
+            self, "clock_period_s", 0.005, "sim seconds between /clock messages (0 = every block); always at the "
+            "first and the last block; a change applies from the next block", min_value=0.0, max_value=10.0,
+            apply=self._set_clock_period)
+        self.status_period_deg = parameters.declare(
+            self, "status_period_deg", 720, "crank degrees between periodic /bench/status messages (0 = every "
+            "block); also sent on every state or target change; a change applies from the next block",
+            min_value=0, max_value=72000, apply=lambda v: setattr(self, "status_period_deg", int(v)))
         self._next_clock_s = -math.inf
         self._status_sent = None       # (state, target) of the last status published
         self.state = "RUNNING"
@@ -99,12 +103,17 @@ class DynoNode(PhysicsNode):
         last = self.state == "STOPPED" or (self.stop_after_blocks and block_index >= self.stop_after_blocks)
         if block_index == 0 or last or t_end >= self._next_clock_s:
             msgs[topics.CLOCK] = Clock(clock=convert.time_msg(t_end))
+            self._last_clock_s = t_end
             self._next_clock_s = t_end + self.clock_period_s
         end_deg = self.k0 * self.K + block_index * self.K
         on_period = self.status_period_deg == 0 or end_deg % self.status_period_deg < self.K
         if block_index == 0 or last or on_period or self._status_sent != self._status_key():
             msgs[topics.STATUS] = self._status(shaft, block_index)
         return msgs
+
+    def _set_clock_period(self, value: float) -> None:
+        self.clock_period_s = float(value)
+        self._next_clock_s = self._last_clock_s + self.clock_period_s
 
     def _status_key(self) -> tuple:
         return self.state, None if math.isnan(self.target_load_pct) else self.target_load_pct
@@ -113,7 +122,7 @@ class DynoNode(PhysicsNode):
         w = float(shaft.speed_rad_s[-1])
         self._status_sent = self._status_key()
         return BenchStatus(stamp=convert.time_msg(float(shaft.time_s[-1])), state=self.state,
-                           scenario=str(self.get_parameter("scenario").value), block_index=block_index,
+                           scenario=self.scenario, block_index=block_index,
                            speed_rpm=w * RPM_PER_RAD_S,
                            load_pct=self._load_pct(shaft),
                            target_load_pct=self.target_load_pct, message="")

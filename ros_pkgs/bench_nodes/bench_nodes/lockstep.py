@@ -22,6 +22,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
+from bench_nodes import parameters
 from bench_wire.header import read_header
 from bench_wire.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 
@@ -63,24 +64,25 @@ class LockstepNode(Node):
 
     def __init__(self, name: str, **kwargs) -> None:
         super().__init__(name, **kwargs)
-        self.declare_parameter("timeout_s", 2.5)
-        self.declare_parameter("start_timeout_s", 120.0)
-        self.declare_parameter("expected_subscribers", [""])  # "topic=count" entries from the launcher
-        self.declare_parameter("stop_after_blocks", 0)  # 0 = run until stopped
-        self.timeout_s = float(self.get_parameter("timeout_s").value)
-        self.start_timeout_s = float(self.get_parameter("start_timeout_s").value)
-        self.stop_after_blocks = int(self.get_parameter("stop_after_blocks").value)
-        self._expected = {}
-        for item in self.get_parameter("expected_subscribers").value:
-            if item:
-                topic, _, count = item.rpartition("=")
-                self._expected[topic] = int(count)
+        self.started = False
+        self.timeout_s = parameters.declare(
+            self, "timeout_s", 2.5, "wall seconds without the next block before the node reports a lock-step "
+            "fault (/diagnostics) and stops; applied at once when changed", min_value=0.05, max_value=86400.0,
+            apply=lambda v: setattr(self, "timeout_s", float(v)))
+        self.start_timeout_s = parameters.declare(
+            self, "start_timeout_s", 120.0, "wall seconds to wait at start until every output has its expected "
+            "subscribers (expected_subscribers); changeable until the node has started",
+            min_value=0.1, max_value=86400.0, apply=lambda v: setattr(self, "start_timeout_s", float(v)),
+            refuse=lambda v: "the node has started: the start wait is over" if self.started else "")
+        self.stop_after_blocks = parameters.declare(
+            self, "stop_after_blocks", 0, "blocks to compute before the node finishes (0 = until /bench/status "
+            "says STOPPED or the process is stopped); per run", read_only=True, min_value=0, max_value=2 ** 31 - 1)
+        self._expected = expected_counts(self)
         self._inputs: dict[str, _Input] = {}
         self._outputs: dict[str, object] = {}
         self._diag = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self.blocks_done = 0  # published block index of our latest output
         self.started_at = self.finished_at = None  # wall clock (monotonic) of the initial state, last block
-        self.started = False
         self.finished = False
         self.error: LockstepError | None = None
         # set by spin_until_done: once this process is told to stop (Ctrl-C reaches every node at once), a
@@ -276,15 +278,15 @@ class GatedPublisher:
 
 
 def expected_counts(node: Node) -> dict[str, int]:
-    """The 'topic=count' entries of parameter expected_subscribers (declared here if needed)."""
+    """{topic: count} of the node's read-only parameter expected_subscribers ('topic=count' entries, from the
+    launcher), declared here if needed: the node's first messages on a topic wait for that many subscribers."""
     if not node.has_parameter("expected_subscribers"):
-        node.declare_parameter("expected_subscribers", [""])
-    out = {}
-    for item in node.get_parameter("expected_subscribers").value:
-        if item:
-            topic, _, count = item.rpartition("=")
-            out[topic] = int(count)
-    return out
+        parameters.declare(
+            node, "expected_subscribers", [""], "'topic=count' entries: the node publishes on an output topic "
+            "only once it has that many matched subscriptions, so that nothing is lost to discovery (the "
+            "launcher derives the counts from the graph); per run", read_only=True,
+            constraints="each entry 'topic=count', count >= 0; an empty entry is ignored")
+    return parameters.parse_counts("expected_subscribers", node.get_parameter("expected_subscribers").value)
 
 
 def drain(executor, activity, idle_s: float = 0.5, max_s: float = 120.0) -> None:

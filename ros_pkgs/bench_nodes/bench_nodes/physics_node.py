@@ -1,7 +1,9 @@
 """Common part of the physics nodes: the plant snapshot they start from and the block bookkeeping."""
 from __future__ import annotations
 
+from bench_nodes import parameters
 from bench_nodes.lockstep import LockstepNode
+from bench_nodes.parameters import ParameterError
 from bench_wire.header import Header
 from sim_core.records import BlockWindow
 from sim_core.run import snapshot as snapshots
@@ -13,12 +15,20 @@ class PhysicsNode(LockstepNode):
 
     def __init__(self, name: str, **kwargs) -> None:
         super().__init__(name, **kwargs)
-        self.declare_parameter("snapshot", "")
-        path = self.get_parameter("snapshot").value
+        path = parameters.declare(
+            self, "snapshot", "", "path of the plant snapshot (sim_core.run.snapshot) the node continues from: "
+            "the components' state and the last block's outputs; per run", read_only=True)
         if not path:
-            raise ValueError(f"{name}: parameter snapshot is empty: the launcher passes the plant snapshot file")
+            raise ParameterError(f"{name}: parameter snapshot is empty: the launcher passes the plant snapshot file")
         self.snap = snapshots.load(path)
-        self.K = self.snap.block_deg
+        self.K = int(self.snap.block_deg)
+        block_deg = parameters.declare(
+            self, "block_deg", self.K, "crank degrees per lock-step block (K), the same on every node of the "
+            "graph: the snapshot's; given, it must equal the snapshot's", read_only=True, min_value=1,
+            max_value=720, constraints="divides 720; equals the snapshot's block_deg")
+        if block_deg != self.K:
+            raise ParameterError(f"parameter block_deg = {block_deg} of node {self.get_name()}, but the snapshot {path} was taken "
+                                 f"with block_deg = {self.K}: leave block_deg unset or give {self.K}")
         self.k0 = self.snap.next_block
         self.start_time_s = float(self.snap.prev.shaft.time_s[-1])
 

@@ -2,7 +2,7 @@
 
 ``python -m bench_nodes physics_all PLAN.json``: the plan is the launcher's list of [kind, ros-args] pairs,
 the same arguments the separate processes would get. Exit code 0 when every node finished its blocks,
-3 when one reported a lock-step fault.
+3 when one reported a lock-step fault, 2 on bad parameters.
 """
 from __future__ import annotations
 
@@ -30,7 +30,14 @@ def main(argv: list[str] | None = None) -> int:
 
     nodes = []
     for kind, ros_args in plan:
-        node = node_class(kind)(cli_args=ros_args)
+        try:
+            node = node_class(kind)(cli_args=ros_args)
+        except (ValueError, FileNotFoundError) as exc:  # bad parameters (ParameterError) or snapshot
+            print(f"{kind}: error: {exc}", file=sys.stderr, flush=True)
+            for n in nodes:
+                n.destroy_node()
+            rclpy.try_shutdown()
+            return 2
         if kind != "dyno":
             node.follow_bench_status(topics.STATUS, BenchStatus, LATCHED)
         node.stop_requested = lambda: bool(stop)
