@@ -10,16 +10,17 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 import rclpy
 from bench_msgs.msg import BenchStatus, CylinderState, ShaftState
 from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import ParameterType
 from rclpy.node import Node
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rcl_interfaces.msg import ParameterType
 from rosgraph_msgs.msg import Clock
 
 from bench_wire import topics
@@ -35,8 +36,6 @@ DEADLINE_S = 120.0  # generous: waits end on the event, this only bounds a broke
 
 @pytest.fixture(scope="module")
 def snapshot(tmp_path_factory):
-    from pathlib import Path
-
     from sim_core.run import snapshot as snapshots
     from sim_core.run.scenario_config import load_scenario
     from sim_core.run.scenarios import build_plant
@@ -55,6 +54,11 @@ def _start(tmp_path, kind, *params):
     cmd = [sys.executable, "-m", "bench_nodes", kind, "--ros-args"] + sum((["-p", p] for p in params), [])
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE=os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST"))
     return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True), log
+
+
+def _text(log) -> str:
+    log.seek(0)
+    return log.read()
 
 
 class Cylinders:
@@ -126,7 +130,7 @@ def bench(tmp_path, snapshot):
         client = AsyncParameterClient(node, "dyno")
         deadline = time.monotonic() + DEADLINE_S
         while not client.services_are_ready():
-            assert proc.poll() is None, log.seek(0) or log.read()
+            assert proc.poll() is None, _text(log)
             assert time.monotonic() < deadline, "the dyno's parameter services did not appear"
             rclpy.spin_once(node, timeout_sec=0.1)
         yield node, client, cylinders, proc, log
@@ -145,6 +149,7 @@ def bench(tmp_path, snapshot):
 
 WRITABLE = {"timeout_s", "start_timeout_s", "clock_period_s", "status_period_deg"}
 READ_ONLY = {"snapshot", "block_deg", "expected_subscribers", "stop_after_blocks", "scenario"}
+RCLPY_OWN = {"use_sim_time", "start_type_description_service"}  # declared by rclpy itself
 
 
 def _set(node, client, name, value):
@@ -158,7 +163,11 @@ def _get(node, client, name):
 
 def test_descriptors_refusals_and_applied_changes_of_a_running_dyno(bench, snapshot):
     node, client, cylinders, proc, log = bench
+    listed = set(_call(node, client.list_parameters(), "list").result.names)
+    assert listed - RCLPY_OWN == WRITABLE | READ_ONLY  # every parameter of ours is in one of the two sets
     names = sorted(WRITABLE | READ_ONLY)
+    doc = (Path(__file__).resolve().parents[2] / "docs/ros_packages.md").read_text()
+    assert all(f"| `{name}` |" in doc for name in names), "docs/ros_packages.md misses a parameter"
     descriptors = {d.name: d for d in _call(node, client.describe_parameters(names), "describe").descriptors}
     assert set(descriptors) == set(names)
     for name, d in descriptors.items():
@@ -219,8 +228,7 @@ def test_descriptors_refusals_and_applied_changes_of_a_running_dyno(bench, snaps
     assert _set(node, client, "timeout_s", 0.5) == (True, "")
     _spin_until(node, lambda: any("after 0.5 s" in d.message for d in cylinders.diagnostics), "the timeout fault")
     assert proc.wait(timeout=DEADLINE_S) == 3
-    log.seek(0)
-    text = log.read()
+    text = _text(log)
     assert "parameter status_period_deg = 90: applied" in text and "parameter timeout_s = 0.5: applied" in text
 
 
@@ -266,7 +274,6 @@ def test_bad_start_parameters_exit_2_naming_them(tmp_path, snapshot, kind, param
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-    log.seek(0)
-    text = log.read()
+    text = _text(log)
     for w in words:
         assert w in text, text
