@@ -8,9 +8,18 @@ DEPS_STAMP := $(VENV)/.stamp-deps
 MSGS_STAMP := $(VENV)/.stamp-msgs
 MSG_SOURCES := $(shell find msgs -type f 2>/dev/null) scripts/build_msgs.sh
 AMENT_STAMP := $(VENV)/.stamp-ament
-# what scripts/register_ament.py writes into the venv's ament index depends on these (launch files: linked)
+# What scripts/register_ament.py writes into the venv's ament index depends on these. The launch files are
+# linked, so only adding or removing one matters: LAUNCH_LIST records their names and is rewritten (while
+# make reads this file) only when that set changed; a __pycache__ that launch leaves there is no change.
+LAUNCH_FILES := $(sort $(notdir $(filter-out %/__pycache__,$(wildcard ros_pkgs/bench_bringup/launch/*))))
+LAUNCH_LIST := $(VENV)/.launch-files
+ifneq ($(wildcard $(VENV)/bin/python),)
+ifneq ($(LAUNCH_FILES),$(strip $(file < $(LAUNCH_LIST))))
+$(file > $(LAUNCH_LIST),$(LAUNCH_FILES))
+endif
+endif
 AMENT_SOURCES := $(wildcard ros_pkgs/*/package.xml) ros_pkgs/bench_nodes/bench_nodes/executables.py \
-                 $(wildcard ros_pkgs/bench_bringup/launch/*) scripts/register_ament.py
+                 $(LAUNCH_LIST) scripts/register_ament.py
 
 .PHONY: setup demo test bench env clean
 
@@ -34,13 +43,16 @@ $(AMENT_STAMP): $(DEPS_STAMP) $(AMENT_SOURCES)
 	@$(PY) scripts/register_ament.py
 	@touch $@
 
+$(LAUNCH_LIST): | $(DEPS_STAMP)
+	@echo '$(LAUNCH_FILES)' > $@
+
 # how to use upstream ROS 2 tools with this venv
 env: setup
 	@echo "In bash:  source $(CURDIR)/setup.bash"
 	@echo "  exports AMENT_PREFIX_PATH (the venv: bench_wire, bench_nodes, bench_bringup, bench_msgs and the ROS"
 	@echo "  wheels), LD_LIBRARY_PATH (the venv's lib/ and the wheels' ros_*.libs), PATH (.venv/bin) and"
 	@echo "  ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless set; then e.g.  ros2 run bench_nodes cylinder --ros-args -p index:=3"
-	@echo "  (the ros2 CLI and launch are not wheels: build them from source into another venv, see docs/)"
+	@echo "  (the ros2 CLI and launch are not wheels: build them from source into another venv: docs/ros_packages.md)"
 
 demo: setup
 	$(PY) -m bench demo

@@ -116,7 +116,7 @@ def test_the_venv_ament_index_holds_the_three_packages_and_the_executables():
     launch = VENV / "share/bench_bringup/launch"
     assert launch.is_dir() and not launch.is_symlink()  # ros2 launch does not search symlinked folders
     assert {p.name for p in launch.iterdir()} == {
-        p.name for p in (ROOT / "ros_pkgs/bench_bringup/launch").iterdir() if not p.name.startswith(".")}
+        p.name for p in (ROOT / "ros_pkgs/bench_bringup/launch").iterdir() if p.is_file() and not p.name.startswith(".")}
     assert (VENV / "share/bench_bringup/config/nodes.yaml").resolve() == ROOT / "config/nodes.yaml"
 
 
