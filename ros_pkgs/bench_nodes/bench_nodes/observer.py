@@ -8,7 +8,7 @@ import time
 import rclpy
 from rclpy.node import Node
 
-from bench_nodes.lockstep import drain, make_executor, publish_blocking
+from bench_nodes.lockstep import drain, expected_counts, make_executor, publish_blocking
 from bench_wire.qos import LOCKSTEP_QOS
 
 
@@ -34,17 +34,6 @@ class GatedPublisher:
             for msg in queue:
                 publish_blocking(self.publisher, msg)
 
-
-def expected_counts(node: Node) -> dict[str, int]:
-    """The 'topic=count' entries of parameter expected_subscribers (declared here if needed)."""
-    if not node.has_parameter("expected_subscribers"):
-        node.declare_parameter("expected_subscribers", [""])
-    out = {}
-    for item in node.get_parameter("expected_subscribers").value:
-        if item:
-            topic, _, count = item.rpartition("=")
-            out[topic] = int(count)
-    return out
 
 
 def flush_publishers(node: Node, budget_s: float = 120.0) -> None:
