@@ -18,7 +18,7 @@ ifneq ($(LAUNCH_FILES),$(strip $(file < $(LAUNCH_LIST))))
 $(file > $(LAUNCH_LIST),$(LAUNCH_FILES))
 endif
 endif
-AMENT_SOURCES := $(wildcard ros_pkgs/*/package.xml) ros_pkgs/bench_nodes/bench_nodes/executables.py \
+AMENT_SOURCES := $(wildcard ros_pkgs/*/package.xml) $(wildcard ros_pkgs/*/*/executables.py) \
                  $(LAUNCH_LIST) scripts/register_ament.py
 
 .PHONY: setup demo test bench env clean

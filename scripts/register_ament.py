@@ -11,8 +11,8 @@ colcon build of the three ament_python packages would install, so that upstream 
                                                     ``ros2 launch`` searches the share folder without
                                                     following symlinked folders)
   share/bench_bringup/config                        symlink to the repository's config/
-  lib/bench_nodes/<executable>                      a script per entry of bench_nodes.executables.EXECUTABLES,
-                                                    run by the venv's python
+  lib/<pkg>/<executable>                            a script per entry of <pkg>.executables.EXECUTABLES
+                                                    (bench_nodes, bench_bringup), run by the venv's python
 
 Idempotent: it rewrites only what differs and removes executables and launch links it made that are no
 longer in the tables. Usage: ``.venv/bin/python scripts/register_ament.py [--prefix PREFIX]`` (default:
@@ -30,10 +30,13 @@ PACKAGES = ("bench_wire", "bench_nodes", "bench_bringup")
 MARK = "# written by scripts/register_ament.py"
 
 
-def wrapper(python: str, name: str) -> str:
-    """The lib/bench_nodes/<name> script: the entry function of executable ``name`` with the arguments."""
-    return (f"#!{python}\n{MARK}: executable {name} of bench_nodes (bench_nodes/executables.py)\n"
-            "import sys\n\nfrom bench_nodes.executables import entry\n\n"
+EXECUTABLE_PACKAGES = ("bench_nodes", "bench_bringup")   # the packages with an executables table
+
+
+def wrapper(python: str, pkg: str, name: str) -> str:
+    """The lib/<pkg>/<name> script: the entry function of executable ``name`` with the arguments."""
+    return (f"#!{python}\n{MARK}: executable {name} of {pkg} ({pkg}/executables.py)\n"
+            f"import sys\n\nfrom {pkg}.executables import entry\n\n"
             f"sys.exit(entry({name!r})(sys.argv[1:]))\n")
 
 
@@ -62,7 +65,7 @@ def _write(path: Path, text: str, mode: int, changes: list) -> None:
 
 def register(prefix: Path, python: str) -> list[str]:
     """Make ``prefix`` hold the ament registration of the three packages; returns what was changed."""
-    from bench_nodes.executables import EXECUTABLES
+    import importlib
 
     changes: list[str] = []
     share = prefix / "share"
@@ -85,13 +88,15 @@ def register(prefix: Path, python: str) -> list[str]:
             changes.append(f"remove {old}")
     _link(share / "bench_bringup" / "config", ROOT / "config", changes)
 
-    lib = prefix / "lib" / "bench_nodes"
-    for name in EXECUTABLES:
-        _write(lib / name, wrapper(python, name), 0o755, changes)
-    for old in lib.iterdir():
-        if old.name not in EXECUTABLES and old.is_file() and MARK in old.read_text(errors="replace"):
-            old.unlink()
-            changes.append(f"remove {old}")
+    for pkg in EXECUTABLE_PACKAGES:
+        table = importlib.import_module(f"{pkg}.executables").EXECUTABLES
+        lib = prefix / "lib" / pkg
+        for name in table:
+            _write(lib / name, wrapper(python, pkg, name), 0o755, changes)
+        for old in lib.iterdir():
+            if old.name not in table and old.is_file() and MARK in old.read_text(errors="replace"):
+                old.unlink()
+                changes.append(f"remove {old}")
     return changes
 
 
