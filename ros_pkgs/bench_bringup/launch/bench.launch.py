@@ -6,8 +6,9 @@
 Arguments: scenario, set, cycles, record, bag, send_ramp (bench_bringup.launch_description.ARGUMENTS). At launch
 the scenario's initial state is solved once (sim_core.run.initial_state.prepare) and written into the run folder;
 then every node of the graph spec (bench_bringup.graph, the same spec `bench up` runs) starts with
-config/nodes.yaml plus its per-run parameters. The console sends the ramp and exits when the bench stops,
-which ends the launch. To change the graph, change the spec, or list your own Nodes here.
+config/nodes.yaml plus its per-run parameters. The console sends the ramp; the physics nodes end by themselves
+after the run's last block, and then the launch shuts the observers and the recorder down (the bag closes).
+To change the graph, change the spec, or list your own Nodes here.
 """
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
@@ -24,6 +25,14 @@ def bench_nodes(context):
     arg = {name: context.launch_configurations[name] for name in ARGUMENTS}
     plan = prepare_run(arg["scenario"], arg["set"], int(arg["cycles"]), is_true(arg["record"]), arg["bag"])
     actions = []
+    physics = {spec.name for spec in plan.nodes if spec.role == "physics"}
+    running = set(physics)
+
+    def finished(name):
+        running.discard(name)
+        if not running:  # the run is over: stop the observers, the live view and the recorder
+            return [EmitEvent(event=Shutdown(reason="run complete"))]
+
     for spec in plan.nodes:
         if spec.role == "console":
             params = {"snapshot": str(plan.snapshot_path), "send_ramp": is_true(arg["send_ramp"])}
@@ -33,9 +42,9 @@ def bench_nodes(context):
         node = Node(package=spec.package, executable=spec.executable, name=spec.name, output="screen",
                     parameters=[str(CONFIG_DIR / "nodes.yaml"), params], arguments=arguments)
         actions.append(node)
-        if spec.role == "console":  # it exits when /bench/status says STOPPED: the run is over
+        if spec.name in physics:
             actions.append(RegisterEventHandler(OnProcessExit(
-                target_action=node, on_exit=[EmitEvent(event=Shutdown(reason="run complete"))])))
+                target_action=node, on_exit=lambda event, context, name=spec.name: finished(name))))
     return actions
 
 
