@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-PACKAGES = ["sim_core", "bench_bag", "bench_reports", "bench", "ros_pkgs"]
+PACKAGES = ["sim_core", "bench_bag", "bench_reports", "bench_labdata", "bench", "ros_pkgs"]
 MAX_LINES = 600
 
 
@@ -18,7 +18,7 @@ def test_the_import_linter_contracts_of_pyproject_hold():
 def test_no_import_circles_between_modules():
     import grimp
 
-    graph = grimp.build_graph("sim_core", "bench_bag", "bench_reports", "bench_wire", "bench_nodes", "bench_bringup",
+    graph = grimp.build_graph("sim_core", "bench_bag", "bench_reports", "bench_labdata", "bench_wire", "bench_nodes", "bench_bringup",
                               "bench", cache_dir=None)
     circles = []
     for module in sorted(graph.modules):

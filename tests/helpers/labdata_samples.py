@@ -1,0 +1,116 @@
+"""Lab files for the lab-data tests, written by independent writers (the csv module, asammdf, rosbags)
+from a bench run, with known distortions (tests only; bench_labdata's own writers are not used here)."""
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+TIME_CHANNELS = {"speed_rpm": ("n_eng", "rpm"), "brake_torque_nm": ("M_brake", "N m"),
+                 "boost_bar": ("p_boost", "bar")}
+
+
+def bench_run(out: Path, *sets: str) -> Path:
+    """``bench run`` of the load ramp (a short transient) into ``out``."""
+    cmd = [sys.executable, "-m", "bench", "run", str(ROOT / "config/scenarios/load_ramp.yaml"),
+           "--set", "transient_cycles=6", "--set", "record_cycles=3", *(a for s in sets for a in ("--set", s)),
+           "--out", str(out)]
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return out
+
+
+def run_trace(run_dir: Path) -> dict[str, np.ndarray]:
+    with np.load(run_dir / "trace.npz") as z:
+        return {k: z[k] for k in z.files}
+
+
+def uniform(t: np.ndarray, v: np.ndarray, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """Resample on a uniform grid, as a lab DAQ samples."""
+    grid = np.arange(np.ceil(t[0] * rate_hz), np.floor(t[-1] * rate_hz) + 1) / rate_hz
+    return grid, np.interp(grid, t, v)
+
+
+def cylinder_cycles(theta_deg: np.ndarray, p_bar: np.ndarray, cylinder: int):
+    """(cycle, crank angle aTDC of firing in [-180, 540), p) of complete cylinder cycles."""
+    from sim_core.records import cylinder_offset_deg
+
+    rel = theta_deg - cylinder_offset_deg(cylinder)
+    cycle = np.floor(rel / 720.0).astype(int)
+    phi = rel - 720.0 * cycle
+    keep = np.isin(cycle, [c for c in np.unique(cycle) if np.sum(cycle == c) == 720])
+    return cycle[keep], phi[keep] - 180.0, p_bar[keep]
+
+
+def write_time_csv(path: Path, t: np.ndarray, cols: dict[str, tuple[str, np.ndarray]]) -> Path:
+    """cols: name -> (unit, values)."""
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["time_s"] + [f"{n}[{u}]" if u else n for n, (u, _) in cols.items()])
+        for k in range(len(t)):
+            w.writerow([f"{t[k]:.9f}"] + [f"{v[k]:.9g}" for _, v in cols.values()])
+    return path
+
+
+def write_crank_csv(path: Path, cycle, crank, cols: dict[str, tuple[str, np.ndarray]]) -> Path:
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["cycle", "crank_deg"] + [f"{n}[{u}]" if u else n for n, (u, _) in cols.items()])
+        for k in range(len(crank)):
+            w.writerow([int(cycle[k]), f"{crank[k]:.6f}"] + [f"{v[k]:.9g}" for _, v in cols.values()])
+    return path
+
+
+def write_mdf(path: Path, time_group=None, angle_group=None) -> Path:
+    """time_group: (t, {name: (unit, values)}); angle_group: (cycle, crank, {name: (unit, values)}): an angle
+    master (720 cycle + crank) with a cycle channel, as an indicating system writes it."""
+    from asammdf import MDF, Signal
+
+    mdf = MDF(version="4.10")
+    if time_group:
+        t, cols = time_group
+        mdf.append([Signal(np.asarray(v, float), t, name=n, unit=u, comment=f"lab {n}") for n, (u, v) in cols.items()],
+                   acq_name="time raster")
+    if angle_group:
+        cycle, crank, cols = angle_group
+        ang = 720.0 * cycle + crank
+        meta = ("crank_angle", 2)
+        sigs = [Signal(np.asarray(cycle, np.int32), ang, name="cycle", unit="", master_metadata=meta)]
+        sigs += [Signal(np.asarray(v, float), ang, name=n, unit=u, master_metadata=meta) for n, (u, v) in cols.items()]
+        mdf.append(sigs, acq_name="angle raster")
+    mdf.save(str(path), overwrite=True)
+    mdf.close()
+    return path
+
+
+def write_bag(path: Path, t: np.ndarray, cols: dict[str, tuple[str, np.ndarray]], float_topic=None) -> Path:
+    """A rosbag2 MCAP written by rosbags: /daq/time blocks of 50 samples (bench_msgs/DaqTimeChannels), and
+    optionally ``float_topic`` = (topic, t, values) as std_msgs/msg/Float64 (a standard message)."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from bench_bag.typestore import typestore
+
+    store = typestore()
+    Daq = store.types["bench_msgs/msg/DaqTimeChannels"]
+    Time = store.types["builtin_interfaces/msg/Time"]
+    names = list(cols)
+    with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection("/daq/time", Daq.__msgtype__, typestore=store)
+        for s in range(0, len(t), 50):
+            sl = slice(s, s + 50)
+            ts = t[sl]
+            msg = Daq(stamp=Time(sec=int(ts[-1]), nanosec=int(round((ts[-1] % 1) * 1e9))), driver="lab",
+                      names=names, units=[cols[n][0] for n in names], time_s=np.asarray(ts, float),
+                      values=np.concatenate([np.asarray(cols[n][1][sl], float) for n in names]))
+            w.write(conn, int(round(ts[-1] * 1e9)), store.serialize_cdr(msg, Daq.__msgtype__))
+        if float_topic:
+            topic, ft, fv = float_topic
+            F = store.types["std_msgs/msg/Float64"]
+            c2 = w.add_connection(topic, F.__msgtype__, typestore=store)
+            for k in range(len(ft)):
+                w.write(c2, int(round(ft[k] * 1e9)), store.serialize_cdr(F(data=float(fv[k])), F.__msgtype__))
+    return path
