@@ -42,6 +42,23 @@ def read_lab(path: str | Path) -> Measurement:
     raise LabDataError(f"lab file {path}: unknown type (expected .csv, .mf4, a bag folder or .mcap)")
 
 
+def read_labs(paths) -> Measurement:
+    """Several lab files (e.g. a time-based export and an indicating file) as one measurement; a channel
+    name in more than one of them is refused."""
+    paths = [paths] if isinstance(paths, (str, Path)) else list(paths)
+    parts = [read_lab(p) for p in paths]
+    if len(parts) == 1:
+        return parts[0]
+    out = Measurement(" + ".join(p.source for p in parts))
+    for part in parts:
+        for name in part.names():
+            if name in out.time or name in out.crank:
+                raise LabDataError(f"lab channel {name!r} is in more than one lab file (again in {part.source})")
+        out.time.update(part.time)
+        out.crank.update(part.crank)
+    return out
+
+
 def read_run(run_dir: str | Path) -> Measurement:
     """A ``bench run`` directory: the compact per-degree channels of the whole transient (trace.npz) or of the
     recorded cycles (per_degree.csv), under the DAQ channel names."""
