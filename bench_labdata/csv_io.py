@@ -73,9 +73,9 @@ def read_csv(path: str | Path) -> Measurement:
         else:
             out.crank[name] = CrankChannel(name, unit, data[:, 0].astype(np.int64), data[:, 1].copy(),
                                            data[:, k].copy())
-    if n_axis == 1 and np.any(np.diff(data[:, 0]) <= 0):
-        bad = int(np.argmax(np.diff(data[:, 0]) <= 0)) + 3
-        raise LabDataError(f"{path}: line {bad}: time_s does not increase")
+    if n_axis == 1 and np.any(np.diff(data[:, 0]) < 0):
+        bad = int(np.argmax(np.diff(data[:, 0]) < 0)) + 3
+        raise LabDataError(f"{path}: line {bad}: time_s decreases")
     return out
 
 

@@ -121,8 +121,8 @@ def _group(out: Measurement, path: Path, gi: int, sync: int, sigs: dict) -> None
             out.crank[name] = CrankChannel(name, s.unit or None, cycle, crank,
                                            np.asarray(s.samples, dtype=float), s.comment or "")
     else:
-        if np.any(np.diff(axis) <= 0):
-            raise LabDataError(f"{path}: group {gi}: time master does not increase")
+        if np.any(np.diff(axis) < 0):
+            raise LabDataError(f"{path}: group {gi}: time master decreases")
         for name, s in sigs.items():
             _unique(out, path, name, gi)
             out.time[name] = TimeChannel(name, s.unit or None, axis, np.asarray(s.samples, dtype=float),
@@ -160,10 +160,10 @@ def write_mdf(path: str | Path, groups: list[tuple[str, list]]) -> Path:
                 sigs.append(Signal(np.asarray(ch.values, dtype=np.float64), t, name=ch.name, unit=ch.unit or "",
                                    comment=ch.comment))
         mdf.append(sigs, acq_name=gname, comment=gname)
-    tmp = path.with_name(path.name + ".part")
+    tmp = path.with_name(path.stem + ".part.mf4")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        mdf.save(str(tmp), overwrite=True)
+        written = mdf.save(str(tmp), overwrite=True)
     mdf.close()
-    Path(tmp).replace(path)
+    Path(written).replace(path)
     return path

@@ -114,3 +114,39 @@ def write_bag(path: Path, t: np.ndarray, cols: dict[str, tuple[str, np.ndarray]]
             for k in range(len(ft)):
                 w.write(c2, int(round(ft[k] * 1e9)), store.serialize_cdr(F(data=float(fv[k])), F.__msgtype__))
     return path
+
+
+def write_block_bag(path: Path, trace: dict[str, np.ndarray], block_deg: int = 10) -> Path:
+    """A rosbag2 MCAP written by rosbags with bench block messages from a run's trace: /shaft/state
+    (ShaftState, blocks of ``block_deg`` degrees with their BlockHeader), /daq/crank (the cylinder-1 and -2
+    main-chamber pressures) and /lab/value (std_msgs/msg/Float64, one per block)."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from bench_bag.typestore import typestore
+
+    store = typestore()
+    T = store.types
+    Time, Header = T["builtin_interfaces/msg/Time"], T["bench_msgs/msg/BlockHeader"]
+    theta, t = trace["theta_deg"], trace["time_s"]
+    with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+        cs = w.add_connection("/shaft/state", "bench_msgs/msg/ShaftState", typestore=store)
+        cc = w.add_connection("/daq/crank", "bench_msgs/msg/DaqCrankChannels", typestore=store)
+        cf = w.add_connection("/lab/value", "std_msgs/msg/Float64", typestore=store)
+        for b, s in enumerate(range(0, len(theta) - block_deg + 1, block_deg)):
+            sl = slice(s, s + block_deg)
+            stamp = Time(sec=int(t[s]), nanosec=int(round((t[s] % 1) * 1e9)) % 1_000_000_000)
+            head = Header(stamp=stamp, block_index=b + 1, start_deg=int(theta[s]) - 1, n_deg=block_deg)
+            ns = int(round(t[s] * 1e9))
+            shaft = T["bench_msgs/msg/ShaftState"](
+                header=head, crank_angle_deg=theta[sl].copy(), time_s=t[sl].copy(),
+                speed_rad_s=trace["speed_rpm"][sl] * np.pi / 30.0, engine_torque_nm=trace["engine_torque_nm"][sl].copy(),
+                friction_torque_nm=trace["friction_torque_nm"][sl].copy())
+            w.write(cs, ns, store.serialize_cdr(shaft, "bench_msgs/msg/ShaftState"))
+            crank = T["bench_msgs/msg/DaqCrankChannels"](
+                header=head, driver="lab", names=["cyl1_main_p", "cyl2_main_p"], units=["bar", "bar"],
+                crank_angle_deg=theta[sl].copy(),
+                values=np.concatenate([trace["p_main_bar_1"][sl], trace["p_main_bar_2"][sl]]))
+            w.write(cc, ns, store.serialize_cdr(crank, "bench_msgs/msg/DaqCrankChannels"))
+            w.write(cf, ns, store.serialize_cdr(T["std_msgs/msg/Float64"](data=float(trace["rack_mm"][s])),
+                                                "std_msgs/msg/Float64"))
+    return path
