@@ -1,0 +1,271 @@
+"""Analysis of measured indicated pressure: per cycle, burned fuel, heat release, mean gas temperature,
+MFB 10/50/90, imep and the second-law terms that follow (docs/labdata.md §4 states the assumptions).
+
+Closed system from IVC to EVO: the gas of both chambers (main, volume V_m(φ) of the slider crank, and the
+prechamber V_p when its pressure is given; without it the main pressure stands for both), with one mean
+temperature T = (p_m V_m + p_p V_p) / (m R(Y)). Trapped mass m at IVC = fresh air per cylinder and cycle
+(measured air flow / (n_cyl N/120)) + residual gas p V / (R T_exh) at EVC (the exhaust manifold
+temperature), unless given. Species masses start as air and change as fuel burns by the stoichiometry of
+sim_core.properties.thermo (C12H26), which also supplies u(T, Y) (NASA polynomials, formation included).
+Per degree the first law of the closed system
+
+    U(T_k+1, M_k+1) − U(T_k, M_k) = h_f Δm_fb − p̄_m ΔV_m − ΔQ_w,      M_k+1 = M_k + ν Δm_fb
+
+is solved for the burned fuel Δm_fb (h_f: the fuel's enthalpy, so that burning releases LHV); the heat
+release is LHV m_fb. Wall heat ΔQ_w by Annand (sim_core.cylinder.heat_transfer, the constants of the
+engine config's ``heat_transfer`` section, surfaces as the plant's, radiation from the start of combustion,
+MFB 1 % of a first pass, to EVO) at the mean temperature. MFB is m_fb referred to its minimum before its
+maximum. Second law (sim_core.second_law.terms, dead state 1 bar, 298.15 K): work W, heat-loss
+availability Σ (1 − T0/T) ΔQ_w, charge availability at IVC and EVO, the combustion irreversibility estimate
+Σ Δm_fb [a_fch − LHV (1 − T0/T)] (docs/second_law.md §8), and the total irreversibility by balance
+I = a_fch m_fb + A_IVC − A_EVO − W − A_Q; all as % of the burned fuel's chemical availability a_fch m_fb.
+
+Optional pre-processing: a zero-phase Savitzky-Golay filter (``filter_deg`` samples, cubic) and pegging
+(the trace shifted so that its mean over IVC ± 2° equals ``peg_bar``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bench_labdata import pressure
+from bench_labdata.errors import LabDataError
+
+TDC_DEG = 180.0
+
+
+@dataclass(frozen=True)
+class Conditions:
+    """What the analysis needs besides the traces: engine speed, and the trapped mass or what estimates it."""
+
+    speed_rpm: float
+    trapped_mass_kg: float | None = None
+    air_flow_kg_s: float | None = None
+    exhaust_t_k: float | None = None
+    filter_deg: int = 0
+    peg_bar: float | None = None
+
+
+def _heat_params(engine_file):
+    from sim_core.run.engine_config import EngineConfig
+    from sim_core.config import CONFIG_DIR
+
+    return EngineConfig.load(engine_file or CONFIG_DIR / "engine.yaml").heat_transfer
+
+
+def _prepare(phi, p_bar, cond: Conditions, ivc: float) -> np.ndarray:
+    p = np.asarray(p_bar, dtype=float).copy()
+    if cond.filter_deg and cond.filter_deg > 3:
+        from scipy.signal import savgol_filter
+
+        w = int(cond.filter_deg) | 1
+        p = savgol_filter(p, w, 3, mode="wrap")
+    if cond.peg_bar is not None:
+        sel = np.abs(phi - ivc) <= 2.0
+        p += cond.peg_bar - p[sel].mean()
+    return p * 1e5
+
+
+def trapped_mass_kg(cond: Conditions, geom, p_evc_pa: float) -> float:
+    if cond.trapped_mass_kg is not None:
+        return cond.trapped_mass_kg
+    if cond.air_flow_kg_s is None or cond.exhaust_t_k is None:
+        raise LabDataError("pressure analysis: the trapped mass needs either trapped_mass_kg or both the air flow "
+                           "(air_flow_kg_s) and the exhaust manifold temperature (exhaust_manifold_t_k)")
+    from sim_core.cylinder.cylinder import AIR_Y
+    from sim_core.properties import thermo
+
+    air = cond.air_flow_kg_s / (geom.n_cylinders * cond.speed_rpm / 120.0)
+    v_evc = geom.main_volume(geom.evc_deg) + geom.prechamber_volume_m3
+    return air + p_evc_pa * v_evc / (thermo.mix_r(AIR_Y) * cond.exhaust_t_k)
+
+
+def _wall_heat_w(p_m, p_p, t, y, phi, geom, ht, omega, radiating: bool, with_pre: bool) -> float:
+    from sim_core.cylinder.heat_transfer import annand_coefficient, surface_heat_rate
+    from sim_core.properties import thermo
+
+    r, cp = thermo.mix_r(y), thermo.mix_cp(t, y)
+    sp = geom.mean_piston_speed(omega)
+    c = ht.c_radiation if radiating else 0.0
+    h = annand_coefficient(p_m / (r * t), t, cp, sp, geom.bore_m, ht.a_main, ht.b)
+    a_end = geom.piston_area_m2
+    q = (surface_heat_rate(h, c, t, math.pi * geom.bore_m * geom.liner_height(phi), ht.liner_t_k)
+         + surface_heat_rate(h, c, t, a_end, ht.liner_t_k + ht.piston_dt_k)
+         + surface_heat_rate(h, c, t, a_end, ht.liner_t_k + ht.head_dt_k))
+    if with_pre:
+        d = geom.prechamber_diameter_m
+        hp = annand_coefficient(p_p / (r * t), t, cp, sp, d, ht.a_pre, ht.b)
+        q += surface_heat_rate(hp, c, t, geom.prechamber_wall_area_m2, ht.liner_t_k + ht.pre_dt_k)
+    return q
+
+
+def _first_law(phi, pm, pp, vm, vp, m0, geom, ht, omega, rad_from_deg, with_pre):
+    """Per-degree burned fuel, wall heat, temperature and species masses over the closed part."""
+    from sim_core.cylinder.cylinder import AIR_Y
+    from sim_core.properties import thermo
+
+    nu, hf, lhv = thermo.FUEL_STOICH_KG_PER_KG, thermo.FUEL_H_J_PER_KG, thermo.LHV_J_PER_KG
+    n = len(phi)
+    pv = pm * vm + pp * vp
+    masses = np.empty((n, 4))
+    masses[0] = AIR_Y * m0
+    t = np.empty(n)
+    t[0] = pv[0] / thermo.mix_r(masses[0])
+    dm, qw = np.zeros(n), np.zeros(n)
+    dt_per_deg = math.pi / 180.0 / omega
+    for k in range(n - 1):
+        mk = masses[k]
+        y = mk / mk.sum()
+        q = _wall_heat_w(pm[k], pp[k], t[k], y, phi[k], geom, ht, omega, phi[k] >= rad_from_deg, with_pre)
+        qn = _wall_heat_w(pm[k + 1], pp[k + 1], t[k], y, phi[k + 1], geom, ht, omega, phi[k + 1] >= rad_from_deg,
+                          with_pre)
+        dq = 0.5 * (q + qn) * dt_per_deg * (phi[k + 1] - phi[k])
+        work = 0.5 * (pm[k] + pm[k + 1]) * (vm[k + 1] - vm[k])
+        u0 = thermo.mix_u(t[k], mk)
+        x = 0.0
+        for _ in range(6):      # f(x) = U(T(x), M(x)) - U_k - h_f x + W + Q_w ; df/dx ~ -LHV
+            m1 = mk + nu * x
+            t1 = pv[k + 1] / thermo.mix_r(m1)
+            f = thermo.mix_u(t1, m1) - u0 - hf * x + work + dq
+            x += f / lhv
+        masses[k + 1] = mk + nu * x
+        t[k + 1] = pv[k + 1] / thermo.mix_r(masses[k + 1])
+        dm[k + 1], qw[k + 1] = x, dq
+    return dm, qw, t, masses
+
+
+def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_bar=None, engine_file=None) -> dict:
+    """The analysis of one cycle (phi in [0, 720) at 1 degCA, pressures in bar)."""
+    from sim_core.second_law.terms import DeadState, chamber_availability, combustion_irreversibility_estimate
+    from sim_core.second_law.terms import fuel_chemical_availability
+    from sim_core.properties import thermo
+
+    geom = geom or pressure.geometry(engine_file)
+    ht = ht or _heat_params(engine_file)
+    phi = np.asarray(phi, dtype=float)
+    ivc, evo = geom.ivc_deg, geom.evo_deg
+    pm_all = _prepare(phi, p_main_bar, cond, ivc)
+    pp_all = _prepare(phi, p_pre_bar, cond, ivc) if p_pre_bar is not None else pm_all
+    metrics = pressure.cycle_metrics(phi, pm_all * 1e-5, geom)
+    sel = (phi >= ivc) & (phi <= evo)
+    if sel.sum() < 0.9 * (evo - ivc):
+        raise LabDataError(f"pressure analysis: the cycle has {int(sel.sum())} samples between IVC and EVO")
+    ph, pm, pp = phi[sel], pm_all[sel], pp_all[sel]
+    vm = pressure.main_volume_m3(ph, geom)
+    vp = np.full_like(vm, geom.prechamber_volume_m3)
+    evc_p = float(np.interp(geom.evc_deg, phi, pm_all))
+    m0 = trapped_mass_kg(cond, geom, evc_p)
+    omega = cond.speed_rpm * math.pi / 30.0
+    with_pre = geom.prechamber_volume_m3 > 0.0     # its walls lose heat whether or not its pressure is measured
+    dm, qw, t, masses = _first_law(ph, pm, pp, vm, vp, m0, geom, ht, omega, np.inf, with_pre)
+    mfb1 = _mfb(ph, np.cumsum(dm), (0.01,))["mfb1_deg"] + TDC_DEG
+    dm, qw, t, masses = _first_law(ph, pm, pp, vm, vp, m0, geom, ht, omega, mfb1, with_pre)
+    cum = np.cumsum(dm)
+    k_max = int(np.argmax(cum))
+    k_min = int(np.argmin(cum[:k_max + 1]))
+    burned = float(cum[k_max] - cum[k_min])
+    dead = DeadState()
+    a_fch = fuel_chemical_availability()
+    a_fuel = a_fch * burned
+    p_mix = (pm * vm + pp * vp) / (vm + vp)
+    a_charge = chamber_availability(t[[0, -1]], p_mix[[0, -1]], (vm + vp)[[0, -1]], masses[[0, -1]], dead)
+    work = float(np.sum(0.5 * (pm[1:] + pm[:-1]) * np.diff(vm)))
+    a_heat = float(np.sum((1.0 - dead.t0_k / t) * qw))
+    i_comb = float(np.sum(combustion_irreversibility_estimate(dm[k_min + 1:k_max + 1], t[k_min + 1:k_max + 1], dead, a_fch)))
+    i_total = a_fuel + float(a_charge[0] - a_charge[1]) - work - a_heat
+    pct = (lambda x: 100.0 * x / a_fuel) if a_fuel > 0 else (lambda x: float("nan"))
+    return {**metrics, **_mfb(ph, cum), "trapped_mass_mg": m0 * 1e6, "burned_fuel_mg": burned * 1e6,
+            "heat_release_j": burned * thermo.LHV_J_PER_KG, "wall_heat_j": float(qw.sum()),
+            "closed_work_j": work, "t_max_k": float(t.max()), "t_max_angle_deg": float(ph[int(np.argmax(t))] - TDC_DEG),
+            "work_pct": pct(work), "heat_loss_availability_pct": pct(a_heat),
+            "charge_availability_ivc_pct": pct(float(a_charge[0])), "charge_availability_evo_pct": pct(float(a_charge[1])),
+            "irreversibility_pct": pct(i_total), "combustion_irreversibility_estimate_pct": pct(i_comb),
+            "_curves": {"phi_deg": ph, "mfb": (cum - cum[k_min]) / burned if burned > 0 else cum * 0, "t_k": t}}
+
+
+def _mfb(phi, cum, fractions=(0.1, 0.5, 0.9)) -> dict[str, float]:
+    return pressure.mfb_angles(phi, cum, fractions)
+
+
+RESULT_KEYS = ("pmax_bar", "pmax_angle_deg", "imep_bar", "mfb10_deg", "mfb50_deg", "mfb90_deg", "burned_fuel_mg",
+               "heat_release_j", "wall_heat_j", "t_max_k", "trapped_mass_mg", "work_pct", "heat_loss_availability_pct",
+               "irreversibility_pct", "combustion_irreversibility_estimate_pct")
+
+
+def analyse_paths(lab, map, out=None, engine_file=None, speed_rpm=None, trapped_mass_mg=None, filter_deg=0,
+                  peg_bar=None) -> dict:
+    """``bench analyse-pressure``: every complete cycle of every mapped main-chamber pressure channel of the
+    lab file(s), with the mapped prechamber pressure of the same cylinder when there is one. Speed, air
+    flow and exhaust manifold temperature are the means of the mapped time channels (speed_rpm,
+    air_flow_kg_s, exhaust_manifold_t_k) unless given. Writes ``out/pressure_analysis.json`` (and
+    ``pressure_analysis.png``) when ``out`` is given; returns {channel: [per-cycle dict]}."""
+    import json
+    from pathlib import Path
+
+    from bench_labdata.align import complete_cycles
+    from bench_labdata.channel_map import apply_map, load_map
+    from bench_labdata.readers import read_labs
+
+    cmap = load_map(map)
+    m = apply_map(cmap, read_labs(lab))
+    mains = sorted(n for n in m.crank if n.endswith("_main_p"))
+    if not mains:
+        raise LabDataError(f"{cmap.path}: maps no main-chamber pressure channel (cyl<i>_main_p)")
+
+    def mean_of(name):
+        return float(np.mean(m.time[name].values)) if name in m.time else None
+
+    speed = speed_rpm if speed_rpm is not None else mean_of("speed_rpm")
+    if speed is None:
+        raise LabDataError("pressure analysis: no engine speed (map a speed_rpm channel or give --speed-rpm)")
+    cond = Conditions(speed, None if trapped_mass_mg is None else trapped_mass_mg * 1e-6, mean_of("air_flow_kg_s"),
+                      mean_of("exhaust_manifold_t_k"), filter_deg, peg_bar)
+    geom, ht = pressure.geometry(engine_file), _heat_params(engine_file)
+    results, curves = {}, {}
+    for name in mains:
+        ch, pre = m.crank[name], m.crank.get(name.replace("_main_", "_pre_"))
+        rows = []
+        for c in complete_cycles(ch):
+            phi, p = ch.of_cycle(c)
+            pp = None
+            if pre is not None and c in complete_cycles(pre):
+                pphi, pv = pre.of_cycle(c)
+                pp = np.interp(phi, pphi, pv)
+            r = analyse_cycle(phi, p, cond, geom, ht, pp)
+            curves[(name, c)] = r.pop("_curves")
+            rows.append({"cycle": c, "prechamber_pressure": pp is not None, **r})
+        if not rows:
+            raise LabDataError(f"channel {name}: no complete cycle in the lab data")
+        results[name] = rows
+    summary = {"conditions": {"speed_rpm": cond.speed_rpm, "trapped_mass_kg": cond.trapped_mass_kg,
+                              "air_flow_kg_s": cond.air_flow_kg_s, "exhaust_t_k": cond.exhaust_t_k,
+                              "filter_deg": filter_deg, "peg_bar": peg_bar}, "channels": results}
+    if out is not None:
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "pressure_analysis.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+        _plot(curves, out / "pressure_analysis.png")
+    return summary
+
+
+def _plot(curves, path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for (name, c), cv in curves.items():
+        a1.plot(cv["phi_deg"] - TDC_DEG, cv["mfb"], lw=1, label=f"{name} cycle {c}")
+        a2.plot(cv["phi_deg"] - TDC_DEG, cv["t_k"], lw=1)
+    a1.set_ylabel("mass fraction burned")
+    a2.set_ylabel("mean gas temperature [K]")
+    a2.set_xlabel("crank angle [deg after firing TDC]")
+    a1.legend(fontsize=7)
+    for a in (a1, a2):
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

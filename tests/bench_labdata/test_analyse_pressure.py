@@ -1,0 +1,99 @@
+"""`bench analyse-pressure` on the plant's own 1 degCA main-chamber pressure (written as a lab would export
+it) reproduces the plant's MFB50 within 1 degCA, imep within 1 % and burned-fuel energy within 3 %."""
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from labdata_samples import cylinder_cycles, uniform, write_crank_csv, write_time_csv
+
+ROOT = Path(__file__).resolve().parents[2]
+CYLINDERS = (1, 4)
+
+
+def plant_cycles(steady_dir, cylinder):
+    """Plant truth per cylinder cycle: MFB50 [deg aTDC] from the burned fuel per degree, imep, fuel burned."""
+    from sim_core.records import cylinder_offset_deg
+
+    with np.load(steady_dir / "results.npz") as z:
+        phi, cyc = z[f"cyl{cylinder}.crank_angle_deg"], z[f"cyl{cylinder}.cycle"]
+        fb = z[f"cyl{cylinder}.main_fuel_burned_kg"] + z[f"cyl{cylinder}.pre_fuel_burned_kg"]
+        lab_cycle = np.floor((z["shaft.crank_angle_deg"] - cylinder_offset_deg(cylinder)) / 720.0).astype(int)
+    with (steady_dir / "cylinder_cycles.csv").open() as fh:
+        rows = {int(r["cycle"]): r for r in csv.DictReader(fh) if int(r["cylinder"]) == cylinder}
+    out = {}
+    for c in np.unique(cyc):
+        sel = cyc == c
+        if sel.sum() < 720:
+            continue
+        order = np.argsort(np.mod(phi[sel], 720.0))
+        cum = np.cumsum(fb[sel][order])
+        mfb50 = np.interp(0.5 * cum[-1], cum, np.mod(phi[sel], 720.0)[order]) - 180.0
+        assert len(set(lab_cycle[sel])) == 1                 # the lab file's cycle number of this plant cycle
+        out[int(lab_cycle[sel][0])] = {"plant_cycle": int(c), "mfb50_deg": mfb50, "imep_bar": float(rows[int(c)]["imep_bar"]),
+                       "burned_fuel_mg": float(rows[int(c)]["fuel_burned_mg"])}
+    return out
+
+
+@pytest.fixture(scope="module")
+def lab(steady_dir, tmp_path_factory):
+    d = tmp_path_factory.mktemp("indicating")
+    with np.load(steady_dir / "results.npz") as z:
+        theta, t = z["shaft.crank_angle_deg"], z["shaft.time_s"]
+        cols = {"n_eng": ("rpm", z["shaft.speed_rad_s"] * 30 / np.pi),
+                "m_air": ("kg/h", z["air.compressor_mass_flow_kg_s"] * 3600.0),
+                "T_exh": ("degC", z["air.exhaust_t_k"] - 273.15)}
+        p = {i: z[f"cyl{i}.main_p_pa"] / 1e5 for i in CYLINDERS}
+    grid = {k: uniform(t, v, 2000.0) for k, (u, v) in cols.items()}
+    tg = grid["n_eng"][0]
+    time_csv = write_time_csv(d / "bed.csv", tg, {k: (cols[k][0], grid[k][1]) for k in cols})
+    crank = {}
+    for i in CYLINDERS:
+        cycle, deg, pv = cylinder_cycles(theta, p[i], i)
+        crank[i] = write_crank_csv(d / f"p{i}.csv", cycle, deg, {f"p_cyl{i}": ("bar", pv)})
+    m = {"channels": {"n_eng": {"bench": "speed_rpm"}, "m_air": {"bench": "air_flow_kg_s"},
+                      "T_exh": {"bench": "exhaust_manifold_t_k"},
+                      **{f"p_cyl{i}": {"cylinder": i, "chamber": "main"} for i in CYLINDERS}}}
+    (d / "map.yaml").write_text(yaml.safe_dump(m))
+    return d, time_csv, crank
+
+
+def test_plant_pressure_reproduces_mfb50_imep_and_burned_fuel(steady_dir, lab, capsys):
+    d, time_csv, crank = lab
+    proc = subprocess.run([sys.executable, "-m", "bench", "analyse-pressure", str(time_csv), *map(str, crank.values()),
+                           "--map", str(d / "map.yaml"), "--out", str(d / "out")], cwd=ROOT, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads((d / "out" / "pressure_analysis.json").read_text())["channels"]
+    checked = 0
+    with capsys.disabled():
+        print("\ncylinder cycle  MFB50 got/plant [deg]   imep got/plant [bar]   burned fuel got/plant [mg]")
+    for i in CYLINDERS:
+        truth = plant_cycles(steady_dir, i)
+        for row in got[f"cyl{i}_main_p"]:
+            want = truth[row["cycle"]]
+            with capsys.disabled():
+                print(f"{i:8d} {row['cycle']:5d}  {row['mfb50_deg']:7.2f} / {want['mfb50_deg']:6.2f}"
+                      f"        {row['imep_bar']:7.3f} / {want['imep_bar']:6.3f}"
+                      f"        {row['burned_fuel_mg']:7.2f} / {want['burned_fuel_mg']:7.2f}")
+            assert abs(row["mfb50_deg"] - want["mfb50_deg"]) < 1.0
+            assert abs(row["imep_bar"] / want["imep_bar"] - 1.0) < 0.01
+            assert abs(row["burned_fuel_mg"] / want["burned_fuel_mg"] - 1.0) < 0.03
+            checked += 1
+    assert checked >= 4
+    assert (d / "out" / "pressure_analysis.png").stat().st_size > 1000
+
+
+def test_missing_speed_is_refused(lab, tmp_path):
+    d, _, crank = lab
+    m = yaml.safe_load((d / "map.yaml").read_text())
+    m["channels"] = {"p_cyl1": m["channels"]["p_cyl1"]}
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(m))
+    proc = subprocess.run([sys.executable, "-m", "bench", "analyse-pressure", str(crank[1]), "--map",
+                           str(tmp_path / "m.yaml"), "--out", str(tmp_path / "o")], cwd=ROOT, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 2 and "speed" in proc.stderr
