@@ -25,6 +25,9 @@ def add_arguments(p) -> None:
                    help="all physics nodes in one process on one executor (default: each its own process)")
     p.add_argument("--no-ramp", action="store_true", help="do not send the scenario's load ramp (command it "
                    "yourself with bench ramp)")
+    p.add_argument("--daq-driver", metavar="NAME", help="DAQ driver of the daq node (sim, replay, mdf or an installed "
+                   "one, docs/daq.md; default sim)")
+    p.add_argument("--daq-file", metavar="FILE", help="the driver's file parameter (replay: CSV, mdf: MDF4)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines")
 
 
@@ -42,7 +45,8 @@ def run(args) -> int:
         raise ConfigError(f"--cycles = {args.cycles}: must be >= 1")
     result = bench_up(loaded, path.stem, quiet=args.quiet, record=not args.no_record, bag=args.out,
                       cycles=args.cycles, ramp=not args.no_ramp,
-                      single_process=args.single_process)
+                      single_process=args.single_process,
+                      daq={k: v for k, v in (("driver", args.daq_driver), ("file", args.daq_file)) if v})
     if result.graph.interrupted:
         print("bench up: interrupted: every node was stopped", file=sys.stderr)
     failed = {n: rc for n, rc in result.graph.returncodes.items() if rc not in (0, -2, 130)}

@@ -110,8 +110,10 @@ class Console:
 
 
 def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = True, bag: Path | None = None,
-             cycles: int | None = None, ramp: bool = True, single_process: bool = False) -> UpResult:
-    """Warm up, bring the graph up, run ``cycles`` engine cycles (default: the scenario's), record ``bag``."""
+             cycles: int | None = None, ramp: bool = True, single_process: bool = False,
+             daq: dict | None = None) -> UpResult:
+    """Warm up, bring the graph up, run ``cycles`` engine cycles (default: the scenario's), record ``bag``;
+    ``daq``: ROS parameters of the daq node (``driver``, ``file``: bench_nodes.daq_drivers)."""
     import rclpy
 
     from bench_bringup import launcher
@@ -150,7 +152,8 @@ def bench_up(loaded, scenario_name: str, quiet: bool = False, record: bool = Tru
 
     extra = [(observer("analyser", "analyser", [topics.ANALYSER_RATES, topics.ANALYSER_CYCLE]),
               "analyser"),
-             (observer("daq", "daq", [topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE]), "daq")]
+             (observer("daq", "daq", [topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE])
+              + sum((["-p", f"{k}:={v}"] for k, v in (daq or {}).items()), []), "daq")]
     if record:
         for t in physical + [topics.STATUS]:
             observers[t] += 1

@@ -1,0 +1,1 @@
+"""Example DAQ driver distribution for the virtual bench (docs/daq.md)."""
