@@ -8,8 +8,9 @@ the lab samples with the bench channel interpolated at their corrected times, ma
 lab sample periods within ±max_shift_s, then continuously (bounded scalar search) within ±2 periods of
 the best. The correlation ignores gain and offset errors; dropped samples only remove terms from it.
 
-Crank angle. Lab cycles are matched to bench cycles by ``cycle_offset`` (default: the first complete cycles
-of each). The TDC offset δ (lab angle = true angle + δ) is, as an indicating system fits it against a
+Crank angle. Lab cycles are matched to bench cycles by ``cycle_offset``, or else by the offset of best
+correlation of the matched traces; as a TDC offset can make a neighbouring cycle of other combustion
+phasing look closer, matching and TDC fit are repeated once with the fitted offset. The TDC offset δ (lab angle = true angle + δ) is, as an indicating system fits it against a
 reference trace, the δ of best correlation between the lab samples in the window around firing TDC and the
 bench trace (cubic spline per cycle) at their angles − δ, over every matched cycle, within ±tdc_fit_max_deg.
 """
@@ -78,17 +79,19 @@ def complete_cycles(ch: CrankChannel) -> list[int]:
     return [c for c, n in sorted(counts.items()) if n >= FULL_CYCLE * 720]
 
 
-def match_cycles(lab: CrankChannel, bench: CrankChannel, cycle_offset: int | None) -> list[tuple[int, int]]:
-    """[(lab cycle, bench cycle)] of the cycles complete in both: bench = lab + cycle_offset, or (None) the
-    offset whose matched traces correlate best among those matching at least half the lab cycles (more
-    matched cycles first on a tie)."""
+def match_cycles(lab: CrankChannel, bench: CrankChannel, cycle_offset: int | None,
+                 delta_deg: float = 0.0) -> tuple[list[tuple[int, int]], float]:
+    """[(lab cycle, bench cycle)] of the cycles complete in both: bench = lab + cycle_offset, or (None) among
+    the offsets matching the most cycles the one whose matched traces correlate best, with the lab angles corrected by ``delta_deg`` (a TDC offset). Also the margin of that correlation over the
+    next best offset (nan when there was no choice): in steady running every cycle looks alike and the margin
+    is tiny, so a lab file should then give ``cycle_offset``."""
     lc, bc = complete_cycles(lab), complete_cycles(bench)
     if not lc or not bc:
-        return []
+        return [], float("nan")
     have = set(bc)
     if cycle_offset is not None:
-        return [(c, c + cycle_offset) for c in lc if c + cycle_offset in have]
-    best, best_key = [], None
+        return [(c, c + cycle_offset) for c in lc if c + cycle_offset in have], float("nan")
+    best, best_key, keys = [], None, []
     for off in range(bc[0] - lc[-1], bc[-1] - lc[0] + 1):
         pairs = [(c, c + off) for c in lc if c + off in have]
         if 2 * len(pairs) < min(len(lc), len(bc)):
@@ -97,11 +100,13 @@ def match_cycles(lab: CrankChannel, bench: CrankChannel, cycle_offset: int | Non
         for l_c, b_c in pairs:
             phi, v = lab.of_cycle(l_c)
             a.append(v)
-            b.append(np.interp(phi, *bench.of_cycle(b_c)))
-        key = (round(_pearson(np.concatenate(a), np.concatenate(b)), 9), len(pairs))
+            b.append(np.interp(phi - delta_deg, *bench.of_cycle(b_c)))
+        key = (len(pairs), _pearson(np.concatenate(a), np.concatenate(b)))
+        keys.append(key)
         if best_key is None or key > best_key:
             best, best_key = pairs, key
-    return best
+    rivals = [k[1] for k in keys if k[0] == best_key[0] and k != best_key]
+    return best, (best_key[1] - max(rivals) if rivals else float("nan"))
 
 
 def bench_spline(bench: CrankChannel, cycle: int) -> CubicSpline:

@@ -105,13 +105,18 @@ def _shift(cmap: ChannelMap, lab: Measurement, bench: Measurement) -> tuple[floa
 
 
 def _pressure(cmap: ChannelMap, name: str, lab, bench, geom) -> dict:
-    pairs = align.match_cycles(lab, bench, cmap.crank.cycle_offset)
+    pairs, margin = align.match_cycles(lab, bench, cmap.crank.cycle_offset)
     if not pairs:
         raise LabDataError(f"channel {name}: no cycle is complete in both the lab file and the bench record "
                            f"(lab cycles {align.complete_cycles(lab)}, bench {align.complete_cycles(bench)})")
     delta, corr = 0.0, None
     if cmap.crank.tdc_fit:
-        delta, corr = align.fit_tdc_offset(lab, bench, pairs, cmap.crank.tdc_fit_window_deg, cmap.crank.tdc_fit_max_deg)
+        fit = (cmap.crank.tdc_fit_window_deg, cmap.crank.tdc_fit_max_deg)
+        delta, corr = align.fit_tdc_offset(lab, bench, pairs, *fit)
+        again, margin = align.match_cycles(lab, bench, cmap.crank.cycle_offset, delta)
+        if again != pairs:
+            pairs = again
+            delta, corr = align.fit_tdc_offset(lab, bench, pairs, *fit)
     cycles, lab_all, ref_all = [], [], []
     for lc, bc in pairs:
         phi, v = lab.of_cycle(lc)
@@ -126,7 +131,7 @@ def _pressure(cmap: ChannelMap, name: str, lab, bench, geom) -> dict:
         cycles.append({"lab_cycle": lc, "bench_cycle": bc, "lab": ml, "bench": mb,
                        "error": {k: ml[k] - mb[k] for k in pressure.METRICS}})
     mean_err = {k: float(np.mean([c["error"][k] for c in cycles])) for k in pressure.METRICS}
-    return {"tdc_offset_deg": delta, "tdc_correlation": corr, "cycles": cycles, "metric_mean_error": mean_err,
+    return {"tdc_offset_deg": delta, "tdc_correlation": corr, "cycle_match_margin": margin, "cycles": cycles, "metric_mean_error": mean_err,
             **errors(np.concatenate(lab_all), np.concatenate(ref_all))}
 
 
@@ -250,7 +255,10 @@ def score_table(result: Result) -> str:
         lines.append(f"{name:22s} {c['unit']:6s} {c['n']:7d} {c['mean_error']:11.4g} {c['rmse']:11.4g} "
                      f"{c['max_abs_error']:11.4g} {c['gain']:9.5f}")
     for name, p in result.pressure.items():
-        lines.append(f"{name}: TDC offset {p['tdc_offset_deg']:+.3f} degCA; {len(p['cycles'])} cycles; mean lab - bench: "
+        how = ("by the map's cycle_offset" if p["cycle_match_margin"] is None or not math.isfinite(p["cycle_match_margin"])
+               else f"by correlation, margin {p['cycle_match_margin']:.2e}")
+        lines.append(f"{name}: TDC offset {p['tdc_offset_deg']:+.3f} degCA; {len(p['cycles'])} cycles matched {how} "
+                     f"(lab {p['cycles'][0]['lab_cycle']} = bench {p['cycles'][0]['bench_cycle']}); mean lab - bench: "
                      + ", ".join(f"{k} {v:+.3g}" for k, v in p["metric_mean_error"].items()))
     for wname, w in result.windows.items():
         lines.append(f"window {wname} ({w['start_s']}..{w['end_s']} s): " + ", ".join(

@@ -5,7 +5,7 @@
   integral of the main-chamber p dV, sim_core.measures.cycle_summary);
 * MFB 10/50/90 [deg aTDC] from the single-zone apparent heat release with a constant ratio of specific
   heats (the quick form indicating systems use): dQ = γ/(γ−1) p dV + 1/(γ−1) V dp between IVC and EVO,
-  referred to its minimum before the peak and normalised by its maximum after it.
+  referred to its minimum before the peak and normalised by its mean over the last 20 degCA before EVO.
 
 Angles are cylinder angles phi (docs/components.md: 180 = firing TDC); results are given after TDC.
 """
@@ -17,6 +17,7 @@ import numpy as np
 
 TDC_DEG = 180.0
 GAMMA = 1.35
+TAIL_DEG = 20.0      # end of the heat release: its mean over the last 20 degCA before EVO
 
 
 @lru_cache(maxsize=4)
@@ -62,12 +63,14 @@ def apparent_heat_release(phi, p_pa, v_m3, gamma: float = GAMMA) -> np.ndarray:
     return np.concatenate(([0.0], np.cumsum(dq)))
 
 
-def mfb_angles(phi, q, fractions=(0.1, 0.5, 0.9)) -> dict[str, float]:
+def mfb_angles(phi, q, fractions=(0.1, 0.5, 0.9), tail_deg: float = 0.0) -> dict[str, float]:
     """Angles [deg aTDC] where the heat release ``q`` (cumulative) reaches each fraction of its rise from the
-    minimum before its peak to its peak."""
+    minimum before its peak to its end: its peak, or (``tail_deg`` > 0) its mean over the last ``tail_deg``
+    degrees, which a noisy trace's random walk does not lift as it lifts the peak."""
     k_max = int(np.argmax(q))
     k_min = int(np.argmin(q[:k_max + 1]))
-    rise = q[k_max] - q[k_min]
+    end = q[k_max] if tail_deg <= 0 else float(np.mean(q[phi >= phi[-1] - tail_deg]))
+    rise = end - q[k_min]
     out = {}
     for f in fractions:
         a = crossing_deg(phi[k_min:k_max + 1], q[k_min:k_max + 1], q[k_min] + f * rise) if rise > 0 else float("nan")
@@ -88,7 +91,8 @@ def cycle_metrics(phi: np.ndarray, p_bar: np.ndarray, geom=None, ivc_deg=None, e
     evo = geom.evo_deg if evo_deg is None else evo_deg
     sel = (phi >= ivc) & (phi <= evo)
     q = apparent_heat_release(phi[sel], p[sel], v[sel])
-    return {"pmax_bar": pmax, "pmax_angle_deg": at - TDC_DEG, "imep_bar": imep, **mfb_angles(phi[sel], q)}
+    return {"pmax_bar": pmax, "pmax_angle_deg": at - TDC_DEG, "imep_bar": imep,
+            **mfb_angles(phi[sel], q, tail_deg=TAIL_DEG)}
 
 
 METRICS = ("pmax_bar", "pmax_angle_deg", "imep_bar", "mfb10_deg", "mfb50_deg", "mfb90_deg")

@@ -1,7 +1,7 @@
 # Channel map of a test-bed export (names as a test-bed DAQ and an indicating system would write them) onto
 # the bench's DAQ channels. Loaded by bench_labdata.channel_map.load_map (its docstring and docs/labdata.md
 # describe every key). Used by `bench compare` and `bench analyse-pressure` with the files in tests/data/.
-description: test-bed time channels (1 kHz) and cylinder-1 indicated pressure (1 degCA, 0 = firing TDC)
+description: test-bed time channels and cylinder-1 indicated pressure (1 degCA, 0 = firing TDC)
 channels:
   n_eng:   {bench: speed_rpm, unit: rpm}
   M_brake: {bench: brake_torque_nm, unit: N m}
