@@ -29,6 +29,8 @@ def add_arguments(p) -> None:
                    "air_flow_kg_s and exhaust_manifold_t_k)")
     p.add_argument("--filter-deg", type=int, default=0, help="Savitzky-Golay window [samples] (default: none)")
     p.add_argument("--peg-bar", type=float, help="peg the trace to this pressure at IVC (default: absolute as read)")
+    p.add_argument("--tdc-offset-deg", type=float, default=0.0, help="TDC offset of the lab's crank angle (lab = "
+                   "true + offset; bench compare fits it), taken off before the analysis")
     p.add_argument("--out", help="output directory (default: <first lab file stem>_pressure)")
 
 
@@ -37,7 +39,7 @@ def run(args) -> int:
 
     out = Path(args.out) if args.out else Path(args.lab[0]).with_name(Path(args.lab[0]).stem + "_pressure")
     summary = analyse_paths(args.lab, args.map, out, args.engine, args.speed_rpm, args.trapped_mass_mg,
-                            args.filter_deg, args.peg_bar)
+                            args.filter_deg, args.peg_bar, args.tdc_offset_deg)
     for name, rows in summary["channels"].items():
         print(f"{name} ({'with' if rows[0]['prechamber_pressure'] else 'without'} prechamber pressure; angles deg "
               f"after firing TDC; % of burned fuel availability)")

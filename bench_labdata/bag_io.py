@@ -74,8 +74,9 @@ def _unit(units: dict, key: str) -> str:
     return UNIT_ALIASES.get(u, u)
 
 
-def read_rasters(bag: str | Path, topics=None) -> dict[str, Raster]:
-    """Every (or the ``topics``) topic of ``bag`` as rasters, in log-time order."""
+def read_rasters(bag: str | Path, topics=None, require: bool = True) -> dict[str, Raster]:
+    """Every (or the ``topics``) topic of ``bag`` as rasters, in log-time order; a missing one of ``topics``
+    is refused when ``require``."""
     from rosbags.highlevel import AnyReader
 
     path = Path(bag)
@@ -89,7 +90,7 @@ def read_rasters(bag: str | Path, topics=None) -> dict[str, Raster]:
         raise LabDataError(f"bag {path}: cannot be opened ({exc})") from None
     try:
         conns = [c for c in reader.connections if topics is None or c.topic in topics]
-        if topics is not None:
+        if topics is not None and require:
             missing = sorted(set(topics) - {c.topic for c in conns})
             if missing:
                 raise LabDataError(f"bag {path}: no topic {', '.join(missing)} (has {', '.join(sorted({c.topic for c in reader.connections}))})")
@@ -172,10 +173,11 @@ def cylinder_angle(engine_deg: np.ndarray, cylinder: int) -> tuple[np.ndarray, n
     return cycle, rel - 720.0 * cycle
 
 
-def read_bag(bag: str | Path) -> Measurement:
+def read_bag(bag: str | Path, topics=None) -> Measurement:
     """The bench channels of a bag: /daq/time channels by name, /daq/crank pressures per cylinder on the
-    cylinder angle; scalar topics as ``<topic>/<field>`` time channels."""
-    rasters = {k: _complete(r) for k, r in read_rasters(bag).items()}
+    cylinder angle; scalar topics as ``<topic>/<field>`` time channels. ``topics``: read only these (those
+    missing from the bag are skipped)."""
+    rasters = {k: _complete(r) for k, r in read_rasters(bag, topics, require=False).items()}
     out = Measurement(str(bag))
     for topic, r in rasters.items():
         axis, chans = r.arrays()

@@ -233,7 +233,9 @@ def compare_paths(run_or_bag, lab, map, out, tolerances=None, engine_file=None, 
     ``tolerances`` YAML file is exceeded). Raises LabDataError (a ConfigError) on bad input, writing nothing."""
     cmap = load_map(map)
     tol = load_tolerances(tolerances)
-    result, overlays = compare(read_bench(run_or_bag), read_labs(lab), cmap, tol, engine_file)
+    lab_m = read_labs(lab)
+    wanted = {"/daq/time", "/daq/crank"} | {s.bench.rsplit("/", 1)[0] for s in cmap.channels if "/" in s.bench}
+    result, overlays = compare(read_bench(run_or_bag, sorted(wanted)), lab_m, cmap, tol, engine_file)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if figures:

@@ -195,11 +195,12 @@ RESULT_KEYS = ("pmax_bar", "pmax_angle_deg", "imep_bar", "mfb10_deg", "mfb50_deg
 
 
 def analyse_paths(lab, map, out=None, engine_file=None, speed_rpm=None, trapped_mass_mg=None, filter_deg=0,
-                  peg_bar=None) -> dict:
+                  peg_bar=None, tdc_offset_deg=0.0) -> dict:
     """``bench analyse-pressure``: every complete cycle of every mapped main-chamber pressure channel of the
     lab file(s), with the mapped prechamber pressure of the same cylinder when there is one. Speed, air
     flow and exhaust manifold temperature are the means of the mapped time channels (speed_rpm,
-    air_flow_kg_s, exhaust_manifold_t_k) unless given. Writes ``out/pressure_analysis.json`` (and
+    air_flow_kg_s, exhaust_manifold_t_k) unless given; ``tdc_offset_deg`` (lab angle = true + offset, as
+    ``bench compare`` fits it) is taken off the lab angles. Writes ``out/pressure_analysis.json`` (and
     ``pressure_analysis.png``) when ``out`` is given; returns {channel: [per-cycle dict]}."""
     import json
     from pathlib import Path
@@ -208,8 +209,15 @@ def analyse_paths(lab, map, out=None, engine_file=None, speed_rpm=None, trapped_
     from bench_labdata.channel_map import apply_map, load_map
     from bench_labdata.readers import read_labs
 
+    from bench_labdata.channels import CrankChannel
+
     cmap = load_map(map)
     m = apply_map(cmap, read_labs(lab))
+    if tdc_offset_deg:
+        for k, ch in m.crank.items():
+            phi = ch.crank_deg - tdc_offset_deg
+            wrap = np.floor(phi / 720.0).astype(np.int64)
+            m.crank[k] = CrankChannel(ch.name, ch.unit, ch.cycle + wrap, phi - 720.0 * wrap, ch.values, ch.comment)
     mains = sorted(n for n in m.crank if n.endswith("_main_p"))
     if not mains:
         raise LabDataError(f"{cmap.path}: maps no main-chamber pressure channel (cyl<i>_main_p)")
@@ -217,6 +225,7 @@ def analyse_paths(lab, map, out=None, engine_file=None, speed_rpm=None, trapped_
     def mean_of(name):
         return float(np.mean(m.time[name].values)) if name in m.time else None
 
+    # conditions are means over the whole record: meant for steady operation
     speed = speed_rpm if speed_rpm is not None else mean_of("speed_rpm")
     if speed is None:
         raise LabDataError("pressure analysis: no engine speed (map a speed_rpm channel or give --speed-rpm)")
@@ -241,7 +250,7 @@ def analyse_paths(lab, map, out=None, engine_file=None, speed_rpm=None, trapped_
         results[name] = rows
     summary = {"conditions": {"speed_rpm": cond.speed_rpm, "trapped_mass_kg": cond.trapped_mass_kg,
                               "air_flow_kg_s": cond.air_flow_kg_s, "exhaust_t_k": cond.exhaust_t_k,
-                              "filter_deg": filter_deg, "peg_bar": peg_bar}, "channels": results}
+                              "filter_deg": filter_deg, "peg_bar": peg_bar, "tdc_offset_deg": tdc_offset_deg}, "channels": results}
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
@@ -257,7 +266,8 @@ def _plot(curves, path) -> None:
     import matplotlib.pyplot as plt
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for (name, c), cv in curves.items():
+    shown = list(curves.items())[-8:]           # the last 8 cycles (of the last channel) at most
+    for (name, c), cv in shown:
         a1.plot(cv["phi_deg"] - TDC_DEG, cv["mfb"], lw=1, label=f"{name} cycle {c}")
         a2.plot(cv["phi_deg"] - TDC_DEG, cv["t_k"], lw=1)
     a1.set_ylabel("mass fraction burned")

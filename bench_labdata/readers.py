@@ -87,13 +87,13 @@ def read_run(run_dir: str | Path) -> Measurement:
     return out
 
 
-def read_bench(path: str | Path) -> Measurement:
-    """The bench side of a comparison: a bench run directory or a bag."""
+def read_bench(path: str | Path, topics=None) -> Measurement:
+    """The bench side of a comparison: a bench run directory or a bag (of a bag only ``topics`` when given)."""
     path = Path(path)
     if not path.exists():
         raise LabDataError(f"run or bag {str(path)!r}: no such file or folder")
     if is_bag(path):
         from bench_labdata.bag_io import read_bag
 
-        return read_bag(path)
+        return read_bag(path, topics)
     return read_run(path)
