@@ -149,3 +149,13 @@ def test_truncated_lab_files_exit_2_naming_file_and_position(run_dir, lab_files,
         assert proc.returncode == 2, proc.stderr
         assert str(cut) in proc.stderr and ("line" in proc.stderr or "byte" in proc.stderr)
         assert not out.exists()
+
+
+def test_trigger_alignment_on_a_level_crossing(run_dir, lab_files, tmp_path):
+    m = yaml.safe_load(MAP.read_text())
+    m["channels"].pop("p_cyl1")
+    m["time"] = {"align": "trigger", "channel": "p_boost", "trigger_level": 1.03}     # bar, the bench unit
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(m))
+    r = compare_paths(run_dir, lab_files["time_csv"], tmp_path / "m.yaml", tmp_path / "out", figures=False)
+    assert abs(r.shift_s - SHIFT_S) < 1.0 / RATE_HZ, r.shift_s
+    assert abs(r.channels["speed_rpm"]["rmse"] / NOISE_RPM - 1.0) < 0.05
