@@ -159,3 +159,16 @@ def test_trigger_alignment_on_a_level_crossing(run_dir, lab_files, tmp_path):
     r = compare_paths(run_dir, lab_files["time_csv"], tmp_path / "m.yaml", tmp_path / "out", figures=False)
     assert abs(r.shift_s - SHIFT_S) < 1.0 / RATE_HZ, r.shift_s
     assert abs(r.channels["speed_rpm"]["rmse"] / NOISE_RPM - 1.0) < 0.05
+
+
+def test_steady_window_means(run_dir, lab_files, tmp_path):
+    m = yaml.safe_load(MAP.read_text())
+    m["channels"].pop("p_cyl1")
+    t = run_trace(run_dir)["time_s"]
+    m["windows"] = [{"name": "end", "start_s": float(t[-1] - 0.2), "end_s": float(t[-1])}]
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(m))
+    r = compare_paths(run_dir, lab_files["time_csv"], tmp_path / "m.yaml", tmp_path / "out", figures=False)
+    w = r.windows["end"]["channels"]
+    torque = w["brake_torque_nm"]
+    assert abs(torque["difference"] / ((GAIN - 1.0) * torque["bench_mean"]) - 1.0) < 0.05
+    assert abs(w["speed_rpm"]["difference"]) < 5 * NOISE_RPM / np.sqrt(150)      # noise averages out
