@@ -11,6 +11,8 @@ window the window means. Tolerances (YAML, optional) bound any of those figures:
     pressure: {cyl1_main_p: {pmax_bar: 2.0, pmax_angle_deg: 1.0, imep_bar: 0.2, mfb50_deg: 1.0}}   # "*": all
     windows:  {speed_rpm: 3.0}              # |lab mean − bench mean| per window
 
+(channels: |figure|; pressure: the worst matched cycle's |lab − bench|.)
+
 Writes ``comparison.json`` and ``report.html`` (self-contained, overlays like the paper's Figs. 2-3) into
 ``out``; ``Result.violations`` lists every tolerance exceeded (``bench compare`` then exits 1). Nothing is
 written when reading or mapping fails.
