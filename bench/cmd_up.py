@@ -33,6 +33,9 @@ def add_arguments(p) -> None:
     p.add_argument("--live", nargs="?", type=int, const=8765, default=None, metavar="PORT",
                    help="serve the bench topics to the Foxglove app on a WebSocket server (default port 8765; "
                         "docs/live.md)")
+    p.add_argument("--daq-driver", metavar="NAME", help="DAQ driver of the daq node (sim, replay, mdf or an installed "
+                   "one, docs/daq.md; default sim)")
+    p.add_argument("--daq-file", metavar="FILE", help="the driver's file parameter (replay: CSV, mdf: MDF4)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines")
 
 
@@ -52,7 +55,8 @@ def run(args) -> int:
         raise ConfigError(f"--domain = {args.domain}: must be a ROS domain id in 0..232")
     options = UpOptions(quiet=args.quiet, record=not args.no_record, bag=Path(args.out) if args.out else None,
                         cycles=args.cycles, ramp=not args.no_ramp, single_process=args.single_process,
-                        profile=args.profile, domain=args.domain, live_port=args.live)
+                        profile=args.profile, domain=args.domain, live_port=args.live,
+                        daq={k: v for k, v in (("driver", args.daq_driver), ("file", args.daq_file)) if v})
     result = bench_up(loaded, path.stem, options)
     if result.graph.interrupted:
         print("bench up: interrupted: every node was stopped", file=sys.stderr)

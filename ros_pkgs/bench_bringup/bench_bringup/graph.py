@@ -44,13 +44,14 @@ def physics_nodes() -> list[NodeSpec]:
     return nodes
 
 
-def observer_nodes() -> list[NodeSpec]:
-    """analyser (second law from the cylinder states) and daq (measured channels, cycle summary)."""
+def observer_nodes(daq_parameters: dict | None = None) -> list[NodeSpec]:
+    """analyser (second law from the cylinder states) and daq (measured channels, cycle summary; its driver and
+    file in ``daq_parameters``, docs/daq.md)."""
     return [
         NodeSpec("analyser", "analyser", "observer", publishes=(topics.ANALYSER_RATES, topics.ANALYSER_CYCLE),
                  subscribes=topics.CYLINDERS),
-        NodeSpec("daq", "daq", "observer", publishes=(topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE),
-                 subscribes=PHYSICAL),
+        NodeSpec("daq", "daq", "observer", parameters=dict(daq_parameters or {}),
+                 publishes=(topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE), subscribes=PHYSICAL),
     ]
 
 
@@ -82,10 +83,11 @@ CONSOLE = NodeSpec("bench_console", "console", "console", package="bench_bringup
 
 
 def bench_graph(record: bool = True, observers: bool = True, console: bool = True,
-                profile: str = "full", live_port: int | None = None) -> list[NodeSpec]:
+                profile: str = "full", live_port: int | None = None,
+                daq_parameters: dict | None = None) -> list[NodeSpec]:
     """The nodes of a bench run: physics, the observers, the recorder (``profile``), the live view (on
     ``live_port``) and the console."""
-    obs = observer_nodes() if observers else []
+    obs = observer_nodes(daq_parameters) if observers else []
     nodes = physics_nodes() + obs
     if record:
         nodes.append(recorder_node(obs, profile))
