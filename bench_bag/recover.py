@@ -98,19 +98,70 @@ def _salvage(src: Path, dst: Path, bag_dir: Path, report: dict) -> None:
 
 
 
+class NothingToRecover(ValueError):
+    """The file holds nothing a bag could be rebuilt from (empty, not MCAP, or no message readable)."""
+
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+
+
 def recover(bag_dir, keep_damaged: bool = True) -> dict:
-    """Make a bag folder whole again (see the module docstring); returns the ``rewrite`` report."""
+    """Make a bag folder whole again (see the module docstring); returns the ``rewrite`` report.
+
+    Refuses (``NothingToRecover``, the original untouched) a file from which nothing can be recovered: zero
+    bytes, no MCAP magic, or not one readable topic or message.  The damaged original is only ever removed
+    (``keep_damaged=False``) once the recovered bag has been read back whole: a footer, and as many messages
+    as were salvaged; otherwise it stays as ``NAME_0.mcap.damaged``."""
     bag_dir = Path(bag_dir)
     path = bag_dir / fmt.mcap_file_name(bag_dir)
     if not path.is_file():
         raise FileNotFoundError(f"{bag_dir}: no {path.name}")
+    with open(path, "rb") as f:
+        head = f.read(len(MCAP_MAGIC))
+    if not head:
+        raise NothingToRecover(f"{path}: empty file (0 bytes), nothing to recover; left as it is")
+    if head != MCAP_MAGIC:
+        raise NothingToRecover(f"{path}: not an MCAP file (no MCAP magic), nothing to recover; left as it is")
     probe: dict = {}
-    for _ in read_records(path, probe):
-        pass
-    src = path
-    if not probe["complete"] and keep_damaged:
-        src = path.with_name(path.name + ".damaged")
-        os.replace(path, src)
-    report = rewrite(src, bag_dir, salvage=None if probe["complete"] else _salvage)
-    report["damaged_copy"] = str(src) if src != path else ""
+    readable = 0
+    for record, _ in read_records(path, probe):
+        readable += isinstance(record, (Message, Channel))
+    if not probe["complete"] and readable == 0:
+        why = probe["error"] or "no topic, no message"
+        raise NothingToRecover(f"{path}: no readable topic or message ({why}), nothing to recover; "
+                               f"left as it is")
+    if probe["complete"]:
+        report = rewrite(path, bag_dir)
+        report["damaged_copy"] = ""
+        return report
+    # damaged: keep a copy of the original under another name first (a hard link where the file system has
+    # them), so the rewrite below never destroys the only copy
+    damaged = path.with_name(path.name + ".damaged")
+    if damaged.exists():
+        damaged.unlink()
+    try:
+        os.link(path, damaged)
+    except OSError:
+        import shutil
+        shutil.copy2(path, damaged)
+    try:
+        report = rewrite(damaged, bag_dir, salvage=_salvage)
+    except BaseException:
+        if not path.exists():
+            os.replace(damaged, path)
+        raise
+    verified = _read_back_whole(path, report["messages"])
+    report["verified"] = verified
+    if verified and not keep_damaged:
+        damaged.unlink()
+        report["damaged_copy"] = ""
+    else:
+        report["damaged_copy"] = str(damaged)
     return report
+
+
+def _read_back_whole(path: Path, messages: int) -> bool:
+    """True if ``path`` reads to its footer without damage and holds ``messages`` messages."""
+    check: dict = {}
+    count = sum(isinstance(r, Message) for r, _ in read_records(path, check))
+    return check["complete"] and not check["error"] and count == messages

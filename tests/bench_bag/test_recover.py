@@ -141,3 +141,75 @@ def test_kill_9_of_the_recorder_then_recover_loses_at_most_the_last_second(tmp_p
     assert must_have and len(got) > must_have[-1], (len(got), must_have[-1], len(sent))
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert info["message_count"] == len(got)
+
+
+def _bench(*args):
+    return subprocess.run([sys.executable, "-m", "bench", *args], cwd=rp.REPO, capture_output=True, text=True,
+                          timeout=120)
+
+
+@pytest.mark.parametrize("content", [b"", b"this is not a bag\n" * 50, b"\x89MCAP0\r\n" + b"\x00" * 3,
+                                     b"PK\x03\x04" + bytes(range(256)) * 4])
+@pytest.mark.parametrize("keep", [True, False])
+def test_recover_refuses_a_file_it_cannot_recover_anything_from(tmp_path, content, keep):
+    """Zero bytes, a non-MCAP file, an MCAP magic with nothing after it: exit 2 naming the file, original
+    byte-identical, nothing written beside it (with and without --no-keep-damaged)."""
+    bag = tmp_path / "junk"
+    bag.mkdir()
+    f = bag / "junk_0.mcap"
+    f.write_bytes(content)
+    out = _bench("recover", str(bag), *([] if keep else ["--no-keep-damaged"]))
+    assert out.returncode == 2, out.stdout + out.stderr
+    assert str(f) in out.stderr and "nothing to recover" in out.stderr
+    assert f.read_bytes() == content
+    assert sorted(p.name for p in bag.iterdir()) == ["junk_0.mcap"]
+
+
+def _crashed_bag(tmp_path, name="crashed"):
+    items = messages(per_topic=4, seed=5)
+    w = BagWriter(tmp_path / "live", run_metadata=RUN_METADATA, flush_period_s=None)
+    for n in msg_defs.message_names():
+        w.add_topic(topic_of(n), n, [], msg_defs.generated_type_hash(n))
+    for topic, _n, _m, data, t in items:
+        w.write(topic, data, t)
+    w.flush()
+    bag = tmp_path / name
+    _crash_copy(w, bag, w.path.stat().st_size - 7)      # a few bytes of the next record written
+    w.close()
+    return bag, items
+
+
+def test_no_keep_damaged_removes_the_original_only_once_the_recovered_bag_reads_back(tmp_path):
+    bag, items = _crashed_bag(tmp_path)
+    original = (bag / "crashed_0.mcap").read_bytes()
+    out = _bench("recover", str(bag), "--no-keep-damaged")
+    assert out.returncode == 0, out.stderr
+    assert sorted(p.name for p in bag.iterdir()) == ["crashed_0.mcap", "metadata.yaml"]
+    assert _content(bag) == [(topic, data, t) for topic, _n, _m, data, t in items]
+    assert (bag / "crashed_0.mcap").read_bytes() != original
+
+
+def test_a_recovered_bag_that_does_not_read_back_keeps_the_original(tmp_path, monkeypatch):
+    import bench_bag.recover as rec
+
+    bag, _items = _crashed_bag(tmp_path)
+    original = (bag / "crashed_0.mcap").read_bytes()
+    monkeypatch.setattr(rec, "_read_back_whole", lambda path, n: False)   # as if the new file were short
+    report = rec.recover(bag, keep_damaged=False)
+    assert not report["verified"] and report["damaged_copy"]
+    assert (bag / "crashed_0.mcap.damaged").read_bytes() == original
+
+
+def test_a_failing_rewrite_leaves_the_original_in_place(tmp_path, monkeypatch):
+    import bench_bag.recover as rec
+
+    bag, _items = _crashed_bag(tmp_path)
+    original = (bag / "crashed_0.mcap").read_bytes()
+
+    def broken(*a, **k):
+        raise OSError("disk full")
+    monkeypatch.setattr(rec, "rewrite", broken)
+    for keep in (True, False):
+        with pytest.raises(OSError, match="disk full"):
+            rec.recover(bag, keep_damaged=keep)
+        assert (bag / "crashed_0.mcap").read_bytes() == original
