@@ -64,12 +64,66 @@ def test_run_writes_the_run_directory(tmp_path, capsys):
     assert again.hash == summary["config_hash"]
 
 
-def test_run_with_analyse_writes_the_second_law_table(tmp_path, capsys):
-    pytest.importorskip("sim_core.second_law.availability")
-    out = tmp_path / "run"
+@pytest.fixture(scope="module")
+def analysed_run(tmp_path_factory):
+    """One short nominal run with --analyse (3 cycles, not converged), shared read-only by the tests below."""
+    out = tmp_path_factory.mktemp("analysed") / "run"
     code = main(["run", STEADY, "--set", "min_cycles=2", "--set", "max_cycles=3", "--out", str(out), "--analyse",
                  "--quiet"])
-    err = capsys.readouterr().err
-    assert code == 0, err
-    data = json.loads((out / "availability.json").read_text())
-    assert "engine" in data or "work_pct" in json.dumps(data)
+    assert code == 0
+    return out
+
+
+def test_run_with_analyse_writes_a_second_law_table_that_balances(analysed_run):
+    """availability.json holds, per cylinder, a work equal to the cycle integral of p dV of the recorded
+    per-degree states (an independent route), chamber terms that add up, and a closed availability balance."""
+    import numpy as np
+    from bench_reports.run_io import read_cylinder_records
+
+    data = json.loads((analysed_run / "availability.json").read_text())
+    records = read_cylinder_records(analysed_run)
+    assert sorted(data["cylinders"], key=int) == [str(i) for i in range(1, 7)]
+    for name, c in data["cylinders"].items():
+        rec = records[int(name)]
+        idx = np.flatnonzero(rec.cycle == int(c["cycle"]))
+        assert idx.size == 720
+        if idx[-1] + 1 < rec.main_p_pa.size:
+            idx = np.append(idx, idx[-1] + 1)
+        p, v = rec.main_p_pa[idx], rec.main_v_m3[idx]
+        pdv = float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(v)))
+        assert c["work_j"] == pytest.approx(pdv, rel=5e-4), name
+        assert c["main_irreversibility_j"] + c["pre_irreversibility_j"] == pytest.approx(c["irreversibility_j"])
+        assert c["main_heat_loss_j"] + c["pre_heat_loss_j"] == pytest.approx(c["heat_loss_j"])
+        assert c["main_irreversibility_share_pct"] + c["prechamber_irreversibility_share_pct"] == pytest.approx(100)
+        # availability in (fuel burned, intake) = out (work, heat, exhaust) + destroyed + stored change
+        inflow = c["fuel_availability_burned_j"] + c["intake_flow_availability_j"]
+        outflow = c["work_j"] + c["heat_loss_j"] + c["irreversibility_j"] + c["exhaust_to_ambient_j"]
+        assert abs(inflow - outflow) < 2e-4 * c["fuel_availability_burned_j"], name
+        assert abs(c["cycle_closure_pct"]) < 0.05 and c["irreversibility_j"] > 0 and c["heat_loss_j"] > 0
+        assert c["work_pct"] == pytest.approx(100 * c["work_j"] / c["fuel_availability_injected_j"])
+    eng = data["engine"]
+    mean_work = sum(c["work_j"] for c in data["cylinders"].values()) / 6
+    assert eng["work_j"] == pytest.approx(mean_work, rel=1e-12)
+
+
+def test_bench_analyse_of_a_run_directory(analysed_run, tmp_path, capsys):
+    """``bench analyse RUN_DIR`` (on a copy of the run) prints the table and writes the same availability.json
+    as ``bench run --analyse``; --no-figures writes no figures; a directory without results exits 2."""
+    import shutil
+    run = tmp_path / "copy"
+    shutil.copytree(analysed_run, run)
+    shutil.rmtree(run / "availability")
+    (run / "availability.json").unlink()
+    assert main(["analyse", str(run), "--no-figures"]) == 0
+    out = capsys.readouterr().out
+    assert "work" in out and "main share of irreversibility" in out and "cyl 6" in out
+    assert not (run / "availability").exists()
+    assert json.loads((run / "availability.json").read_text()) == \
+        json.loads((analysed_run / "availability.json").read_text())
+    work_row = next(line for line in out.splitlines() if line.startswith("work"))
+    engine_work = json.loads((run / "availability.json").read_text())["engine"]["work_pct"]
+    assert float(work_row.split()[-1]) == pytest.approx(engine_work, abs=0.006)
+    assert main(["analyse", str(run)]) == 0
+    assert len(list((run / "availability").glob("*.png"))) > 0
+    assert main(["analyse", str(tmp_path)]) == 2
+    assert "no results.npz" in capsys.readouterr().err

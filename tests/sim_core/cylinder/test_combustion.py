@@ -48,7 +48,7 @@ def test_constant_volume_adiabatic_burn_energy_balance():
 
     The final temperature from thermo must equal the one found independently with Cantera's (frozen,
     no-dissociation) product mixture and the same fuel enthalpy; and the temperature rise must agree with
-    the classic estimate LHV m_f / (m cv_mean)."""
+    the classic estimate LHV m_f / (m cv_mean), LHV the paper's and cv_mean Cantera's (band below)."""
     cantera = pytest.importorskip("cantera")
     t0 = 850.0
     m_air = np.array([0.233, 0.767, 0.0, 0.0]) * 1.0e-3      # kg
@@ -64,8 +64,13 @@ def test_constant_volume_adiabatic_burn_energy_balance():
     gas.TPY = 1000.0, 1e6, y
     gas.UV = u1 / m1.sum(), gas.v
     assert gas.T == pytest.approx(t1, rel=2e-3)
-    # first-law estimate with a mean cv
-    cv_mean = (thermo.mix_u(t1, m1) - thermo.mix_u(t0, m1)) / (t1 - t0)
-    lhv_release = -(thermo.mix_u(t0, m1) - u0 - thermo.FUEL_H_J_PER_KG * m_fuel)
-    assert t1 - t0 == pytest.approx(lhv_release / cv_mean, rel=1e-9)
+    # the classic estimate: the paper's LHV (42 500 kJ/kg, not thermo's constants) over the products' mean cv
+    # between t0 and t1 from Cantera. The heat of reaction falls with temperature (the products' heat capacity
+    # exceeds the reactants'), so at 850 K the rise is 2.7 % below the estimate; a band of 0-4 % below.
+    gas.TPY = t0, 1e6, y
+    u_t0 = gas.int_energy_mass
+    gas.TPY = t1, 1e6, y
+    cv_mean = (gas.int_energy_mass - u_t0) / (t1 - t0)
+    estimate = 42.5e6 * m_fuel / (m1.sum() * cv_mean)
+    assert 0.0 < 1.0 - (t1 - t0) / estimate < 0.04
     assert 1500.0 < t1 < 2300.0

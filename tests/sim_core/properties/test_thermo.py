@@ -82,12 +82,17 @@ def test_fuel_stoichiometry_conserves_mass_and_elements():
     assert -2 * mol[0] == pytest.approx(2 * mol[2] + mol[3])
 
 
-def test_fuel_enthalpy_gives_lhv_and_literature_formation_enthalpy():
-    t = thermo.T_REF_K
-    products = sum(thermo.FUEL_STOICH_KG_PER_KG[i] * thermo.species_h(i, t) for i in range(4))
-    assert thermo.FUEL_H_J_PER_KG - products == pytest.approx(42.5e6, rel=1e-12)
-    # MODEL.md 2: h_f of liquid dodecane ~ -626.4 kJ/mol
+def test_fuel_enthalpy_gives_the_papers_lhv_with_cantera_products(gas):
+    """Burning 1 kg of fuel at 298.15 K to CO2 + H2O(vapour), with the products' enthalpies taken from Cantera
+    (not from thermo, which defines FUEL_H), releases the paper's LHV of 42 500 kJ/kg."""
+    t = 298.15
+    products = 0.0
+    for i, name in enumerate(SPECIES):
+        products += thermo.FUEL_STOICH_KG_PER_KG[i] * _cantera_species(gas, name, t)[1]
+    assert thermo.FUEL_H_J_PER_KG - products == pytest.approx(42.5e6, rel=1e-4)
+    # MODEL.md 2: h_f of liquid dodecane ~ -626.4 kJ/mol (what an LHV of 42 500 kJ/kg implies)
     assert thermo.FUEL_H_J_PER_KG * thermo.MW_FUEL_KG_PER_MOL / 1e3 == pytest.approx(-626.4, abs=1.5)
+    # NIST: S(liquid n-dodecane, 298.15 K) = 490.66 J/(mol K), molar mass 170.34 g/mol
     assert thermo.FUEL_S_J_PER_KG_K == pytest.approx(490.66 / 0.17034, rel=1e-4)
 
 

@@ -27,14 +27,87 @@ def test_set_reaches_scenario_and_nested_engine_keys():
     assert load_scenario(STEADY).hash == base.hash
 
 
-def test_every_engine_section_reachable_by_set():
-    base = load_scenario(STEADY).engine.to_dict()
-    for section, fields in base.items():
-        for key, value in fields.items():
-            if isinstance(value, float):
-                ls = load_scenario(STEADY, [f"{section}.{key}={value!r}"])
-                assert getattr(ls.engine[section], key) == value
-                break
+def _float_leaves(tree, prefix=""):
+    """(dotted key, value) of every float in a resolved engine tree, nested sections included."""
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            yield from _float_leaves(value, f"{prefix}{key}.")
+        elif isinstance(value, float):
+            yield f"{prefix}{key}", value
+
+
+def _get(engine, dotted):
+    section, *rest = dotted.split(".")
+    obj = engine[section]
+    for part in rest:
+        obj = getattr(obj, part)
+    return obj
+
+
+def _changed_value(value):
+    """A value near ``value`` but different from it (a no-op --set would leave the old one)."""
+    return value * 1.01 if value != 0.0 else 1.0e-3
+
+
+def test_set_changes_every_float_engine_key():
+    """Every float of every engine section (nested ones and those left at their dataclass default too)
+    takes a value different from the one it has: a --set that did nothing would leave the old value."""
+    base = load_scenario(STEADY)
+    leaves = list(_float_leaves(base.engine.to_dict()))
+    assert len(leaves) > 100
+    for key, value in leaves:
+        new = _changed_value(value)
+        try:
+            ls = load_scenario(STEADY, [f"{key}={new!r}"])
+        except ConfigError:        # outside the field's bounds: the other side must be accepted
+            new = value * 0.99
+            ls = load_scenario(STEADY, [f"{key}={new!r}"])
+        assert _get(ls.engine, key) == new != value, key
+        assert ls.engine_hash != base.engine_hash, key
+    # nothing else moved: the overridden tree differs from the base in exactly that key
+    ls = load_scenario(STEADY, ["friction.c_skirt=7.6"])
+    diff = [k for (k, v), (_, w) in zip(_float_leaves(base.engine.to_dict()), _float_leaves(ls.engine.to_dict()))
+            if v != w]
+    assert diff == ["friction.c_skirt"]
+
+
+def test_set_changes_every_scenario_key():
+    """Every scenario key of both shipped scenarios, including the ramp keys, takes a new value by --set."""
+    new_values = {"kind": "load_ramp", "speed_rpm": 1250.0, "load_pct": 50.0, "block_deg": 5, "min_cycles": 7,
+                  "max_cycles": 150, "tolerance": 2.0e-3, "converged_cycles": 4, "torque_gain": 0.5,
+                  "torque_control_every": 3, "target_load_pct": 60.0, "target_load_speed_rpm": 1300.0,
+                  "ramp_time_s": 0.5, "ramp_start_cycle": 3, "transient_cycles": 12, "record_cycles": 1,
+                  "engine_file": str(CONFIG_DIR / "engine.yaml")}
+    assert set(new_values) == set(SCENARIO_KEYS)
+    for path in (STEADY, RAMP):
+        base = load_scenario(path).scenario
+        for key, value in new_values.items():
+            if key == "kind" and base.kind == "load_ramp":
+                value = "steady"
+            assert getattr(base, key) != value, (path.name, key)
+            got = load_scenario(path, [f"{key}={value}"]).scenario
+            assert getattr(got, key) == value, (path.name, key)
+
+
+def test_set_of_the_ramp_keys_reaches_the_ramp():
+    """--set of the ramp keys changes the load ramp the plant runs: its brake setting and timing."""
+    from sim_core.run import scenarios
+    base = load_scenario(RAMP)
+    ls = load_scenario(RAMP, ["target_load_pct=50", "target_load_speed_rpm=1300", "ramp_time_s=0.5",
+                              "ramp_start_cycle=2", "transient_cycles=3"])
+    s = ls.scenario
+    assert (s.target_load_pct, s.load_speed_rpm, s.ramp_time_s, s.ramp_start_cycle, s.transient_cycles) == \
+        (50.0, 1300.0, 0.5, 2, 3)
+    assert ls.hash != base.hash and ls.engine_hash == base.engine_hash
+    # the command the plant (and bench up, through the LoadRamp action) ramps with, after a steady state
+    # at 1200 rpm that ended at sim time 3 s: starts 2 cycles of 0.1 s later, lasts 0.5 s, refers to 1300 rpm
+    from types import SimpleNamespace
+    plant = SimpleNamespace(cycles=[{"speed_rpm": 1200.0}], c=SimpleNamespace(dyno=SimpleNamespace(time=3.0)))
+    cmd = scenarios.ramp_command(plant, s)
+    assert cmd == scenarios.RampCommand(50.0, 0.5, pytest.approx(3.0 + 2 * 0.1), 1300.0)
+    default = scenarios.ramp_command(plant, base.scenario)
+    assert (default.target_load_pct, default.duration_s, default.reference_speed_rpm) == (75.0, 0.2, 1180.0)
+    assert default.start_time_s == pytest.approx(3.0 + 1 * 0.1)
 
 
 @pytest.mark.parametrize("override, fragment", [
@@ -73,20 +146,6 @@ def test_scenario_file_may_carry_engine_sections(tmp_path):
     p.write_text("kind: steady\nload_pct: 50\n")
     with pytest.raises(ConfigError, match="missing key speed_rpm"):
         load_scenario(p)
-
-
-def test_set_reaches_fields_left_at_their_default():
-    import dataclasses
-    ls = load_scenario(STEADY)
-    for section in ls.engine.sections:
-        obj = ls.engine[section]
-        for f in dataclasses.fields(obj):
-            if f.default is not dataclasses.MISSING and isinstance(getattr(obj, f.name), float):
-                v = getattr(obj, f.name)
-                again = load_scenario(STEADY, [f"{section}.{f.name}={v!r}"])
-                assert getattr(again.engine[section], f.name) == v
-                return
-    pytest.skip("no defaulted float field")
 
 
 def test_exponent_floats_are_numbers():
