@@ -39,6 +39,8 @@ class ToyNode(LockstepNode):
         partner = deserialize_message(inputs[f"/toy/{PARTNER[self.me]}"], ShaftState).speed_rad_s[0]
         value = partner + STEP[self.me]
         self.values.append(value)
+        if len(self.values) == 20:      # an event the tests wait for: both partners exchange blocks
+            print("running", flush=True)
         return {f"/toy/{self.me}": self._msg(BlockWindow(block_index - 1, block_index - 1, 1), value)}
 
 

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 from airpath_helpers import AP
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sim_core.airpath.turbine import isentropic_drop, nozzle_flow, turbine_efficiency
@@ -23,6 +23,7 @@ def test_efficiency_maximum_at_bsr_opt():
 
 
 @given(st.floats(0.01, 1.39))
+@settings(deadline=None)   # the first example may compile the njit function (cold numba cache)
 def test_efficiency_formula(bsr):
     x = bsr / T.bsr_opt
     expect = max(T.eta_max * (2 * x - x * x), T.eta_min)

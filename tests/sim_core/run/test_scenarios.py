@@ -41,13 +41,17 @@ def test_steady_nominal_point_converges(nominal):
 
 def test_steady_start_is_an_equilibrium_of_the_free_shaft(nominal):
     """Released from the steady state with nothing else changed, the shaft stays (within 0.5 %)."""
-    plant = nominal.plant
-    # the fixture's plant is at the end of its steady phase; keep running it free for 5 cycles
+    import copy
+    # a copy of the fixture's plant (at the end of its steady phase: the fixture stays as it is for the other
+    # tests); keep running it free for 5 cycles
+    plant = copy.deepcopy(nominal.plant)
+    cycles_before = len(nominal.plant.cycles)
     plant.c.dyno.hold_speed(None)
     free = plant.run_cycles(5)
     for c in free:
         assert c["speed_rpm"] == pytest.approx(1180, rel=5e-3)
         assert c["rack_mm"] == pytest.approx(nominal.steady["rack_mm"], rel=2e-2)
+    assert len(nominal.plant.cycles) == cycles_before and nominal.plant.c.dyno.time < plant.c.dyno.time
 
 
 def test_transient_speed_dips_and_recovers(ramp):
