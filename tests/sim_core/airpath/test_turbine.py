@@ -31,6 +31,7 @@ def test_efficiency_formula(bsr):
     assert turbine_efficiency(bsr, T.eta_max, T.bsr_opt, T.eta_min) <= T.eta_max
 
 
+@pytest.mark.validation
 def test_nozzle_choked_and_subsonic_closed_forms():
     g, r, a = 1.35, 289.0, 1e-3
     p1, t1 = 3e5, 800.0

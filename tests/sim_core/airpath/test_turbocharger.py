@@ -23,6 +23,7 @@ def random_flows(rng, K, scale=4e-5):
     return dmi, hi, dme, he
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("K", [1, 7, 90])
 def test_mass_and_energy_balances_close_exactly(K):
     ap = AirPath(AP)
@@ -77,6 +78,7 @@ def test_compressor_work_goes_into_the_air_and_the_cooler_removes_its_share():
     assert tac == pytest.approx(t2 - AP.aftercooler.effectiveness * (t2 - AP.aftercooler.coolant_t_k))
 
 
+@pytest.mark.validation
 def test_tc_shaft_energy():
     p = dataclasses.replace(AP, min_tc_speed_rpm=1.0)
     ap = AirPath(p)
@@ -133,6 +135,7 @@ def quasi_steady_match(p, rpm, fuel_kg, t_in_k, guess, vol_eff=0.92, swept=2.770
 
 @pytest.mark.parametrize("rpm, fuel_mg, t_in", [(1500.0, 205.0, 840.0), (1500.0, 30.0, 480.0),
                                                 (1180.0, 150.0, 760.0)])
+@pytest.mark.validation
 def test_dynamic_air_path_settles_on_the_quasi_steady_match(rpm, fuel_mg, t_in):
     """Smooth toy engine flows (vol. eff. 0.92, gas entering the exhaust manifold at t_in): the per-degree
     filling-and-emptying model with the T/C shaft must converge to the independently solved steady match."""

@@ -8,6 +8,7 @@ from sim_core.cylinder.combustion import hiroyasu_smd_um, k1_scale, prepare_step
 from sim_core.properties import thermo
 
 
+@pytest.mark.validation
 def test_hiroyasu_hand_value():
     # 25.1 * 10^-0.135 * 20^0.12 * 200^0.131 = 25.1 * 0.73282 * 1.43260 * 2.00187 = 52.75 um
     assert hiroyasu_smd_um(10.0, 20.0, 200.0) == pytest.approx(52.75, rel=1e-4)
@@ -23,6 +24,7 @@ def _integrate_prep(mu, mi, po2, k1, x, m, h, n=200000):
     return max(mu, 0.0)
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("x", [0.3, 0.5, 0.7])
 def test_prepare_step_is_the_exact_solution(x):
     mu, mi, po2, k1, m, h = 1e-4, 1.5e-4, 12.0, 0.05, 0.4, 2.0
@@ -43,6 +45,7 @@ def test_react_step_exact_and_bounded():
     assert reaction_rate_constant(0.0, 1500.0, 1200.0, 2e7, 8000.0) == 0.0
 
 
+@pytest.mark.validation
 def test_constant_volume_adiabatic_burn_energy_balance():
     """Burn dodecane in air at constant volume with no heat loss: U_after = U_before + h_f m_f.
 

@@ -33,6 +33,7 @@ def fired(params):
 LAST = (1439, 2159)   # samples (i0, i1]: the third cycle, phi 1..719, 0
 
 
+@pytest.mark.validation
 def test_motored_cycle(motored, params):
     sl = slice(LAST[0] + 1, LAST[1] + 1)
     assert motored.main_fuel_burned_kg.sum() == 0.0 and motored.pre_fuel_burned_kg.sum() == 0.0
@@ -55,16 +56,17 @@ def test_motored_cycle(motored, params):
     assert motored.pre_p_pa[sl][i] < motored.main_p_pa[sl][i]
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("which", ["motored", "fired"])
 def test_cycle_mass_and_first_law_closure(which, request):
     rec = request.getfixturevalue(which)
     c = closure(rec, *LAST)
-    assert abs(c["mass_residual_kg"]) < 1e-9 * c["mass_throughput_kg"]
-    scale = max(c["fuel_energy_j"], 1.0)
-    assert abs(c["main_energy_residual_j"]) < 1e-3 * scale
-    assert abs(c["pre_energy_residual_j"]) < 1e-3 * scale
-    # much tighter in practice: the scheme is conservative by construction
-    assert abs(c["main_energy_residual_j"]) < 1e-9 * (abs(rec.intake_enthalpy_j).sum() + scale)
+    assert abs(c["mass_residual_kg"]) < 1e-13 * c["mass_throughput_kg"]     # measured <= 8.4e-16
+    # docs/validation.md: first law of each chamber ~1e-15 of the fuel energy (measured: fired 3e-16 main,
+    # 8e-17 prechamber; motored, no fuel, 2.6e-13 J): asserted 1e-14 of it (10x margin) + 1e-12 J
+    bound = 1e-14 * c["fuel_energy_j"] + 1e-12
+    assert abs(c["main_energy_residual_j"]) < bound
+    assert abs(c["pre_energy_residual_j"]) < bound
     assert abs(c["fuel_residual_kg"]) < 1e-15
 
 
@@ -167,6 +169,7 @@ def test_recovers_from_a_rich_start(params):
         assert rec.main_p_pa[m].max() > 100e5
 
 
+@pytest.mark.validation
 def test_combustion_substeps_are_converged(fired, params):
     """The configured sub-steps while burning (``cylinder.min_substeps_combustion``) resolve the combustion:
     a 4x finer integration changes the cycle's work, peak pressure and prechamber burn share by little.
@@ -178,12 +181,14 @@ def test_combustion_substeps_are_converged(fired, params):
     ref = run_fixed(fine, n_cycles=3, **NOMINAL, block_deg=90)[0]
     v = params.geometry.swept_volume_m3
     a, b = cycle_summary(fired, *LAST, v), cycle_summary(ref, *LAST, v)
-    assert a["work_j"] == pytest.approx(b["work_j"], rel=5e-3)
-    assert a["pmax_main_bar"] == pytest.approx(b["pmax_main_bar"], rel=1e-2)
-    assert a["pre_burn_share"] == pytest.approx(b["pre_burn_share"], abs=5e-3)
+    # docs/validation.md: work within 0.02 % (measured 0.012 %), throat flow within 3 % (measured 2.3 %);
+    # pmax measured 0.07 %, prechamber burn share 0.017 points
+    assert a["work_j"] == pytest.approx(b["work_j"], rel=2e-4)
+    assert a["pmax_main_bar"] == pytest.approx(b["pmax_main_bar"], rel=2e-3)
+    assert a["pre_burn_share"] == pytest.approx(b["pre_burn_share"], abs=5e-4)
     # and the throat flow while the main chamber burns follows the fine solution degree by degree
     sl = slice(LAST[0] + 1, LAST[1] + 1)
     burning = ref.main_fuel_burned_kg[sl] > 0.01 * ref.main_fuel_burned_kg[sl].max()
     thr_a = fired.throat_mass_kg[sl].sum(axis=1)[burning]
     thr_b = ref.throat_mass_kg[sl].sum(axis=1)[burning]
-    assert np.abs(thr_a - thr_b).max() < 0.1 * np.abs(thr_b).max()
+    assert np.abs(thr_a - thr_b).max() < 0.03 * np.abs(thr_b).max()

@@ -41,8 +41,12 @@ def test_auxiliary_and_speed_laws(params):
     assert out[5] == pytest.approx(fr.c_bearing_petroff * w)
 
 
+@pytest.mark.calibration
 def test_rated_fmep_and_split(params):
-    """Full load, 1500 rpm: fmep 1.5-2.0 bar; accessories 20-30 %; piston group ~ valve train + bearings."""
+    """Full load, 1500 rpm: fmep 1.5-2.0 bar; accessories 20-30 %; piston group ~ valve train + bearings.
+
+    Calibration: the friction constants (friction.c_ring_viscous, c_ring_mixed, c_skirt, c_valve, aux_a0-a2,
+    c_bearing_petroff, c_bearing_load) were fitted to this fmep (~1.75 bar) and split (config/engine.yaml)."""
     from cylinder_standalone import run_fixed
 
     rec, cyl = run_fixed(params, n_cycles=3, speed_rpm=1500.0, intake=(1.7e5, 330.0, None),

@@ -18,6 +18,7 @@ def g():
     return load_geometry()
 
 
+@pytest.mark.validation
 def test_table1_derived_values(g):
     assert g.swept_volume_m3 == pytest.approx(math.pi / 4 * 0.14 ** 2 * 0.18, rel=1e-12)
     assert g.swept_volume_m3 == pytest.approx(2.7709e-3, rel=1e-4)
@@ -28,6 +29,7 @@ def test_table1_derived_values(g):
     assert g.throat_area_m2 == pytest.approx(2 * math.pi / 4 * 0.005 ** 2)
 
 
+@pytest.mark.validation
 def test_volume_at_tdc_and_bdc_gives_compression_ratio(g):
     v_tdc = g.main_volume(180.0) + g.prechamber_volume_m3
     v_bdc = g.main_volume(0.0) + g.prechamber_volume_m3

@@ -19,6 +19,7 @@ def run(d, te, tf, n, K=1, start=0):
     return {f: np.concatenate([getattr(o, f) for o in outs]) for f in outs[0].arrays()}
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("K", [1, 10, 720])
 def test_constant_net_torque_gives_the_analytic_speed_change(K):
     d = Dyno(DP, 1000 * RPM, lever=0.0)
@@ -33,6 +34,7 @@ def test_constant_net_torque_gives_the_analytic_speed_change(K):
     assert np.array_equal(out["crank_angle_deg"], np.arange(1.0, 721.0))
 
 
+@pytest.mark.validation
 def test_load_torque_is_k_omega_squared_and_tends_to_the_balance():
     d = Dyno(DP, 1200 * RPM, lever=0.6)
     k = d.load_coefficient(0.6)

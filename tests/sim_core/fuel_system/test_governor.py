@@ -33,10 +33,13 @@ def test_lever_for_unreachable_point_raises():
         Governor(GP).lever_for_equilibrium(11.0, 2500 * RPM)
 
 
+@pytest.mark.calibration
 @pytest.mark.parametrize("rated_rpm", [1000.0, 1250.0, 1500.0])
 def test_droop_6_to_10_percent_from_the_ode(rated_rpm):
     """Set the lever so the rack just reaches the full-load stop at rated_rpm; find by simulation the speed
-    at which the steady rack is the no-load rack; droop = that speed / rated - 1."""
+    at which the steady rack is the no-load rack; droop = that speed / rated - 1.
+
+    Calibration: governor.c3_mm_s2_per_rad2 and c4_per_rad2 were solved for 8 % droop at 1500 rpm."""
     gov = Governor(GP)
     w_fl = rated_rpm * RPM
     gov.set_lever(gov.lever_for_equilibrium(GP.full_load_stop_mm, w_fl))
@@ -48,8 +51,11 @@ def test_droop_6_to_10_percent_from_the_ode(rated_rpm):
     assert droop == pytest.approx(gov.droop(), rel=1e-5)
 
 
+@pytest.mark.calibration
 @pytest.mark.parametrize("rpm", [1000.0, 1180.0, 1500.0])
 def test_well_damped_and_settles_in_a_few_cycles(rpm):
+    """Calibration: governor.c1_per_s (damping ratio 0.70 at 1500 rpm) and c2/c4 (natural frequency) were set
+    for this settling (config/engine.yaml)."""
     gov = Governor(GP)
     w = rpm * RPM
     gov.set_lever(gov.lever_for_equilibrium(8.0, w))

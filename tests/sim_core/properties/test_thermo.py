@@ -24,12 +24,14 @@ def _cantera_species(gas, name, t):
     return sp.cp(t) / 1e3 / mw, sp.h(t) / 1e3 / mw, sp.s(t) / 1e3 / mw
 
 
+@pytest.mark.validation
 def test_molar_masses_match_cantera(gas):
     for i, name in enumerate(SPECIES):
         assert thermo.MW_KG_PER_MOL[i] == pytest.approx(gas.molecular_weights[gas.species_index(name)] * 1e-3,
                                                         rel=1e-9)
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("i,name", list(enumerate(SPECIES)))
 def test_species_cp_h_s_match_cantera(gas, i, name):
     for t in T_GRID:
@@ -49,6 +51,7 @@ def test_array_helpers_agree_with_kernels():
     assert h[5, 2] == thermo.species_h(2, T_GRID[5])
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("t,p", [(350.0, 1.5e5), (900.0, 60e5), (2200.0, 90e5)])
 def test_mixture_properties_match_cantera(gas, t, p):
     y = np.array([0.12, 0.72, 0.10, 0.06])
@@ -65,6 +68,7 @@ def test_mixture_properties_match_cantera(gas, t, p):
     assert thermo.mix_u(t, m) == pytest.approx(0.0031 * thermo.mix_u(t, y), rel=1e-12)
 
 
+@pytest.mark.validation
 def test_temperature_from_u_inverts_u():
     y = np.array([0.05, 0.73, 0.14, 0.08])
     for t in (250.0, 640.0, 999.9, 1000.1, 1800.0, 2900.0):
@@ -72,6 +76,7 @@ def test_temperature_from_u_inverts_u():
         assert thermo.temperature_from_u(u, y, 1200.0) == pytest.approx(t, rel=1e-10)
 
 
+@pytest.mark.validation
 def test_fuel_stoichiometry_conserves_mass_and_elements():
     nu = thermo.FUEL_STOICH_KG_PER_KG
     assert nu.sum() == 1.0
@@ -82,6 +87,7 @@ def test_fuel_stoichiometry_conserves_mass_and_elements():
     assert -2 * mol[0] == pytest.approx(2 * mol[2] + mol[3])
 
 
+@pytest.mark.validation
 def test_fuel_enthalpy_gives_the_papers_lhv_with_cantera_products(gas):
     """Burning 1 kg of fuel at 298.15 K to CO2 + H2O(vapour), with the products' enthalpies taken from Cantera
     (not from thermo, which defines FUEL_H), releases the paper's LHV of 42 500 kJ/kg."""

@@ -31,21 +31,26 @@ def free_run():
     return plant
 
 
+@pytest.mark.validation
 def test_mass_closure_per_cycle(free_run):
     for c in free_run.cycles:
-        assert abs(c["mass_closure_rel"]) < 1e-6, c
+        # docs/validation.md: ~1e-14 relative per cycle (measured <= 2.2e-15); asserted 1e-13 (a margin of 10)
+        assert abs(c["mass_closure_rel"]) < 1e-13, c
     # and the absolute residual since theta = 0, relative to the mass that went through
     through = free_run.prev.air.air_in_kg[-1]
     assert abs(free_run.mass_residual()) < 1e-9 * max(through, 1e-3)
 
 
+@pytest.mark.validation
 def test_cycle_summary_is_physical(free_run):
     c = free_run.cycles[-1]
     for key in ("speed_rpm", "imep_bar", "bmep_bar", "torque_nm", "power_kw", "bsfc_g_per_kwh", "boost_bar",
                 "tc_speed_rpm", "rack_mm", "pmax_main_bar", "pmax_pre_bar", "fuel_mg_per_cyl"):
         assert math.isfinite(c[key]), key
     assert c["imep_bar"] > c["bmep_bar"] > 0
-    assert c["boost_bar"] > 0.9 and c["pmax_main_bar"] > 30
+    # the settled last cycle (lever 0.5): inside the paper's Fig. 3 pmax axis, 40-80 bar (model 73.6 bar; the
+    # first free cycles after the start reach 196 and 172 bar, see docs/validation.md)
+    assert c["boost_bar"] > 0.9 and 40.0 <= c["pmax_main_bar"] <= 80.0
     assert all(c[f"fuel_mg_{i}"] > 0 for i in range(1, 7))
 
 
@@ -61,7 +66,9 @@ def test_two_runs_are_bit_identical():
         assert np.array_equal(a[k], b[k]), k
 
 
-def test_block_sizes_1_and_10_both_run_and_agree_roughly():
+@pytest.mark.validation
+def test_block_sizes_1_and_10_agree():
+    """K = 1 (strict per-degree lock-step) and K = 10: imep, boost and pmax within 0.2 % (measured 0.06 %)."""
     res = {}
     for K in (1, 10):
         plant = _plant(K, record=1)
@@ -69,7 +76,7 @@ def test_block_sizes_1_and_10_both_run_and_agree_roughly():
         res[K] = plant.cycles[-1]
         assert plant.k == 2 * 720 // K
     for key in ("imep_bar", "boost_bar", "pmax_main_bar"):
-        assert res[1][key] == pytest.approx(res[10][key], rel=0.05), key
+        assert res[1][key] == pytest.approx(res[10][key], rel=2e-3), key
 
 
 def test_resume_from_a_snapshot_continues_bit_identically():
@@ -88,7 +95,7 @@ def test_resume_from_a_snapshot_continues_bit_identically():
     assert pa.keys() == pb.keys()
     for k in pa:
         assert np.array_equal(pa[k], pb[k]), k
-    assert abs(b.cycles[-1]["mass_closure_rel"]) < 1e-6
+    assert abs(b.cycles[-1]["mass_closure_rel"]) < 1e-13
 
 
 def test_no_cylinder_misfires_after_the_start():

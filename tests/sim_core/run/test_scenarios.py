@@ -54,6 +54,7 @@ def test_steady_start_is_an_equilibrium_of_the_free_shaft(nominal):
     assert len(nominal.plant.cycles) == cycles_before and nominal.plant.c.dyno.time < plant.c.dyno.time
 
 
+@pytest.mark.validation
 def test_transient_speed_dips_and_recovers(ramp):
     r = ramp
     cyc = r.plant.cycles[r.transient_from_cycle:]
@@ -66,8 +67,18 @@ def test_transient_speed_dips_and_recovers(ramp):
     assert np.ptp(final) < 0.5, "speed must settle"
     assert speeds[i_min] < final.mean() < n0, "recovers to a governor (droop) speed below the start"
     assert i_min < len(cyc) - 10
+    # the figures docs/validation.md gives: 1180 -> 1110 (cycle 5) -> 1121 rpm, rack 4.03 -> 9.95 -> 9.12 mm
+    # (margins: 3 rpm, one cycle, 0.05 mm)
+    racks = np.array([c["rack_mm"] for c in cyc])
+    assert n0 == pytest.approx(1180.0, abs=0.5)
+    assert speeds[i_min] == pytest.approx(1110.0, abs=3.0)
+    assert abs((i_min + 1) - 5) <= 1
+    assert final.mean() == pytest.approx(1121.0, abs=3.0)
+    assert r.steady["rack_mm"] == pytest.approx(4.03, abs=0.05)
+    assert racks.max() == pytest.approx(9.95, abs=0.05) and racks[-1] == pytest.approx(9.12, abs=0.05)
 
 
+@pytest.mark.validation
 def test_transient_rack_moves_and_cylinders_differ(ramp):
     r = ramp
     cyc = r.plant.cycles[r.transient_from_cycle:]
@@ -82,7 +93,7 @@ def test_transient_rack_moves_and_cylinders_differ(ramp):
     assert max(last[f"fuel_mg_{i}"] for i in range(1, 7)) - min(last[f"fuel_mg_{i}"] for i in range(1, 7)) \
         < 0.01 * mean
     for c in cyc:
-        assert abs(c["mass_closure_rel"]) < 1e-6
+        assert abs(c["mass_closure_rel"]) < 1e-13
 
 
 @pytest.fixture(scope="module")
@@ -93,14 +104,30 @@ def full_load():
     return out
 
 
-def test_full_load_curve(full_load):
-    """Issue 3 acceptance: Table 1 torque and power; bsfc, boost and T/C speed in the paper's ranges."""
+@pytest.mark.calibration
+def test_table1_full_load_torque_and_power(full_load):
+    """Issue 3: Table 1's 1520 N m at 1250 rpm and 236 kW at 1500 rpm. Calibration: fuel_pump.rated_delivery_kg
+    (to the 236 kW), speed_coeff_1/2 (to the 1520 N m) and turbine.effective_area_m2 were fitted to these."""
     r1250, r1500 = full_load[1250], full_load[1500]
     assert r1250.converged and r1500.converged
+    # docs/validation.md: model 1515.6 N m and 236.4 kW
     assert r1250.last["torque_nm"] == pytest.approx(1520, abs=45)
     assert r1500.last["power_kw"] == pytest.approx(236, abs=7)
-    for r in (r1250, r1500):
+    assert r1250.last["torque_nm"] == pytest.approx(1515.6, abs=1.0)
+    assert r1500.last["power_kw"] == pytest.approx(236.4, abs=0.2)
+
+
+@pytest.mark.validation
+def test_full_load_bsfc_boost_and_tc_speed_in_the_papers_ranges(full_load):
+    """Nothing was fitted to these: bsfc in 195-240 g/kWh, boost (absolute) on Fig. 2's 1.0-1.7 bar axis,
+    T/C speed <= 45 000 rpm (docs/validation.md: 219.8 / 224.0 g/kWh, 1.23 / 1.42 bar, 25 400 / 33 600 rpm)."""
+    documented = {1250: (219.8, 1.23, 25400.0), 1500: (224.0, 1.42, 33600.0)}
+    for rpm, r in full_load.items():
         s = r.last
         assert 195 <= s["bsfc_g_per_kwh"] <= 240, s["bsfc_g_per_kwh"]
         assert 1.0 <= s["boost_bar"] <= 1.7, s["boost_bar"]
         assert s["tc_speed_rpm"] <= 45000, s["tc_speed_rpm"]
+        bsfc, boost, tc = documented[rpm]
+        assert s["bsfc_g_per_kwh"] == pytest.approx(bsfc, abs=0.5)
+        assert s["boost_bar"] == pytest.approx(boost, abs=0.01)
+        assert s["tc_speed_rpm"] == pytest.approx(tc, abs=200.0)

@@ -202,11 +202,13 @@ def reversible_cycle(n_cycles=3, phi_start=250.0, mass=3.0e-3, subdiv=64):
 
 
 # ------------------------------------------------------------------------------------------ definitions
+@pytest.mark.validation
 def test_fuel_chemical_availability_eq11():
     assert A_FCH == pytest.approx(42.5e6 * (1.0422 + 0.011925 * 26 / 12 - 0.042 / 12), rel=1e-14)
     assert A_FCH / thermo.LHV_J_PER_KG == pytest.approx(1.064, abs=1e-3)
 
 
+@pytest.mark.validation
 def test_dead_state_has_zero_availability_and_matches_cantera(gas):
     m = 2e-3 * np.array([0.15, 0.73, 0.08, 0.04])
     v_dead = thermo.mix_r(m) * T0 / P0
@@ -216,6 +218,7 @@ def test_dead_state_has_zero_availability_and_matches_cantera(gas):
         assert a == pytest.approx(ct_availability(gas, t, v, m), rel=1e-7, abs=1e-6)
 
 
+@pytest.mark.validation
 def test_stream_dead_gibbs_is_cantera_gibbs(gas):
     dm = 1e-4 * np.array([0.1, 0.7, 0.12, 0.08])
     assert stream_dead_gibbs(dm)[0] == pytest.approx(ct_dead_gibbs(gas, dm), rel=1e-7)
@@ -226,6 +229,7 @@ def test_stream_dead_gibbs_is_cantera_gibbs(gas):
     assert mu @ dm == pytest.approx(stream_dead_gibbs(dm)[0], rel=1e-12)
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("t,p1,p2", [(300.0, 2.5e5, 1.0e5), (800.0, 40e5, 12e5), (1500.0, 3e5, 2.9e5)])
 def test_throttling_flow_availability_drop(t, p1, p2):
     """Flow availability of an ideal gas at the same T falls by T0 R ln(p1/p2) per kg."""
@@ -236,6 +240,7 @@ def test_throttling_flow_availability_drop(t, p1, p2):
 
 
 # ------------------------------------------------------------------------------------------ closed problems
+@pytest.mark.validation
 def test_adiabatic_constant_volume_combustion(gas):
     init, rec = constant_volume_combustion()
     r = cylinder_terms(init, rec)
@@ -281,6 +286,7 @@ def test_combustion_estimate_tracks_the_burn_irreversibility(t_start):
     assert p.combustion_estimate == pytest.approx(by_hand, rel=1e-12, abs=1e-15)
 
 
+@pytest.mark.validation
 def test_burning_hotter_destroys_less_availability():
     cool = cylinder_terms(*constant_volume_combustion(t_start=900.0)).pre
     hot = cylinder_terms(*constant_volume_combustion(t_start=1500.0)).pre
@@ -288,6 +294,7 @@ def test_burning_hotter_destroys_less_availability():
     assert hot.combustion_estimate.sum() < cool.combustion_estimate.sum()
 
 
+@pytest.mark.validation
 def test_isentropic_compression_has_no_irreversibility(gas):
     init, rec = isentropic_compression()
     r = cylinder_terms(init, rec)
@@ -304,6 +311,7 @@ def test_isentropic_compression_has_no_irreversibility(gas):
     assert np.abs(mc.mismatch).max() < 1e-7 * scale
 
 
+@pytest.mark.validation
 def test_steady_throttling_control_volume():
     """A chamber held at (T, p2) with air entering at (T, p1) and leaving at (T, p2): I = dm T0 R ln(p1/p2)."""
     n, t, p1, v = 10, 600.0, 3.0e5, 1.5e-3
@@ -329,6 +337,7 @@ def test_steady_throttling_control_volume():
     assert np.abs(r.main.reference_mixing).max() < 1e-9 * expected
 
 
+@pytest.mark.validation
 def test_mixing_term_is_the_ideal_mixing_exergy():
     """Air flowing (same T, p) into burned gas: I - T0 S_gen = the mixing term = -T0 n R ln-divergence."""
     t, v = 700.0, 1e-3
@@ -433,6 +442,7 @@ def test_wrong_heat_entropy_sign_is_detected():
 
 
 # ------------------------------------------------------------------------------------------ cycles, analyser
+@pytest.mark.validation
 def test_reversible_periodic_cycle_closes_and_has_no_irreversibility():
     init, rec = reversible_cycle(n_cycles=1, phi_start=0.0)
     r = cylinder_terms(init, rec)
@@ -565,6 +575,7 @@ def real_run():
     return Cylinder(cyl.params, 1).initial_output(), rec
 
 
+@pytest.mark.validation
 @needs_cylinder
 def test_real_cylinder_records_pass_the_second_law_checks(real_run):
     init, rec = real_run

@@ -26,10 +26,34 @@ def engine_mean():
     ("main_irreversibility_share_pct", 94.0, 2.0),
     ("prechamber_heat_loss_share_pct", 8.0, 2.0),
 ])
+@pytest.mark.calibration
 def test_nominal_figure_within_the_papers_tolerance(engine_mean, key, paper, tolerance):
+    """Calibration: combustion.pre_k1_ref, pre_k2, main_k2, throat_fuel_carry_factor and heat_transfer.a_main,
+    a_pre were fitted to these four figures (config/engine.yaml, docs/validation.md); the work sits 0.14 points
+    inside its band."""
     assert engine_mean[key] == pytest.approx(paper, abs=tolerance)
 
 
+@pytest.mark.validation
+def test_retired_figure_in_cylinder_irreversibility_is_the_documented_difference(engine_mean):
+    """Paper: 14.6 % of the fuel availability; not a target (MODEL.md 9, docs/second_law.md 8: burning at the
+    single-zone mean temperature destroys 20-25 %). The model's documented 25.39 % (combustion estimate 23.0)
+    is asserted within 0.5 points, so a change that moves it is seen."""
+    assert engine_mean["irreversibility_pct"] == pytest.approx(25.39, abs=0.5)
+    assert engine_mean["combustion_irreversibility_estimate_pct"] == pytest.approx(23.0, abs=0.5)
+    assert engine_mean["irreversibility_pct"] - 14.6 > 9.0       # the difference docs/validation.md reports
+
+
+@pytest.mark.calibration
+def test_retired_figure_main_chamber_share_is_the_documented_difference(engine_mean):
+    """Paper: 94 % of the irreversibilities in the main chamber; retired as a target by MODEL.md 9, but
+    combustion.pre_k2 = 8e3 is still the value fitted to it (config/engine.yaml). The model's documented
+    93.2 % is asserted within 0.5 points (and the paper's figure is not met exactly: 0.8 points below)."""
+    assert engine_mean["main_irreversibility_share_pct"] == pytest.approx(93.2, abs=0.5)
+    assert engine_mean["main_irreversibility_share_pct"] < 94.0
+
+
+@pytest.mark.validation
 def test_nominal_balance_checks(engine_mean):
     assert abs(engine_mean["cycle_closure_pct"]) < 0.1
     assert engine_mean["entropy_route_mismatch_pct"] < 0.5
