@@ -31,7 +31,11 @@ def run(args) -> int:
 
     from bench_wire import topics
 
-    rclpy.init()
+    from rclpy.signals import SignalHandlerOptions
+
+    # rclpy's own SIGINT handler shuts the context down, after which the cancel below could not be sent (Ctrl-C
+    # then left the goal armed on the dyno): keep Python's, which raises KeyboardInterrupt and nothing else
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = Node("bench_ramp")
     client = ActionClient(node, LoadRamp, topics.LOAD_RAMP)
     try:
