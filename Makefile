@@ -8,7 +8,7 @@ DEPS_STAMP := $(VENV)/.stamp-deps
 MSGS_STAMP := $(VENV)/.stamp-msgs
 MSG_SOURCES := $(shell find msgs -type f 2>/dev/null) scripts/build_msgs.sh
 
-.PHONY: setup demo test bench clean
+.PHONY: setup demo test bench mutation clean
 
 setup: $(MSGS_STAMP)
 
@@ -33,6 +33,11 @@ test: setup
 
 bench: setup
 	$(PY) benchmarks/run_all.py
+
+# mutation testing of the core physics and second-law modules (cosmic-ray, one worker; not in CI; long:
+# see docs/testing.md). Results in build/mutation/<module>.report.txt; a second run resumes where it stopped.
+mutation: setup
+	scripts/mutation.sh
 
 clean:
 	rm -rf build $(VENV)
