@@ -95,3 +95,38 @@ def test_bad_inputs_named():
         gov.set_state(GP.full_load_stop_mm + 1.0)
     with pytest.raises(ValueError, match="speed_rad_s"):
         gov.integrate(np.array([100.0, -1.0]))
+
+
+def test_equilibrium_rack_is_where_the_ode_settles():
+    """Eq. 6 integrated at constant speed settles on equilibrium_rack (unclamped, inside the stops), which is
+    z_eq = -(c3 w^2 + c5) / (c2 + c4 w^2) in closed form."""
+    for rack, rpm in ((6.0, 1180.0), (10.0, 1400.0)):
+        w = rpm * RPM
+        lever = Governor(GP).lever_for_equilibrium(rack, w)
+        gov = Governor(GP, lever=lever)
+        z_eq = gov.equilibrium_rack(w)
+        c5 = GP.c5_min_mm_s2 + lever * (GP.c5_max_mm_s2 - GP.c5_min_mm_s2)
+        closed = -(GP.c3_mm_s2_per_rad2 * w * w + c5) / (GP.c2_per_s2 + GP.c4_per_rad2 * w * w)
+        assert z_eq == pytest.approx(closed, rel=1e-12)
+        assert z_eq == pytest.approx(rack, rel=1e-9)
+        gov.set_state(GP.no_load_rack_mm, 0.0)
+        z, _ = gov.integrate(np.full(20000, w))
+        assert z[-1] == pytest.approx(z_eq, abs=1e-6)
+
+
+def test_bad_speed_and_unreachable_point_are_named():
+    gov = Governor(GP)
+    with pytest.raises(ValueError, match=r"speed_rad_s = .*-5\.0\b"):
+        gov.integrate(np.array([150.0, -5.0, 150.0]))
+    with pytest.raises(ValueError, match=r"speed_rad_s = .*nan"):
+        gov.integrate(np.array([150.0, np.nan]))
+    with pytest.raises(ValueError, match=r"at 2500\.0 rpm"):
+        gov.lever_for_equilibrium(11.0, 2500 * RPM)
+
+
+def test_config_refuses_a_lever_range_upside_down():
+    from component_params import read_yaml_section
+    from sim_core.config import ConfigError, from_dict
+    data = dict(read_yaml_section("governor"), c5_min_mm_s2=65000.0, c5_max_mm_s2=10000.0)
+    with pytest.raises(ConfigError, match="c5_max_mm_s2 = 10000.0: must be > c5_min_mm_s2"):
+        from_dict(GovernorParams, data, "governor")
