@@ -141,3 +141,48 @@ def test_deterministic():
              for k in range(300)]
         outs.append(np.concatenate(s))
     assert np.array_equal(outs[0], outs[1])
+
+
+def test_stall_names_the_degree_the_energy_balance_gives():
+    """Net torque -1000 N m from 10 rad/s: J w^2 / 2 is used up after theta* = J w0^2 / (2 |T|) = 0.780 rad
+    = 44.7 deg, so the 45th degree of the block (engine angle 100 + 45) is the one that stalls."""
+    d = Dyno(DP, 10.0, lever=0.0)
+    theta_star = DP.inertia_kg_m2 * 10.0 ** 2 / (2 * 1000.0) / DTH
+    assert 44.0 < theta_star < 45.0
+    with pytest.raises(StallError, match=r"at engine angle 145 deg \(speed [0-9.]+ rad/s, net torque -1000\.0 N m\)"):
+        d.advance(BlockWindow(0, 100, 90), np.zeros(90), np.full(90, 1000.0))
+
+
+def test_lever_at_inside_a_ramp_and_the_initial_output():
+    d = Dyno(DP, 1180 * RPM, lever=0.2)
+    d.set_lever_ramp(LeverRamp(start_time_s=1.0, duration_s=0.5, target=0.8))
+    assert d.lever_at(0.5) == 0.2 and d.lever_at(1.25) == pytest.approx(0.5, rel=1e-15) and d.lever_at(2.0) == 0.8
+    d2 = Dyno(DP, 1180 * RPM, lever=0.3)
+    d2.set_lever_ramp(LeverRamp(start_time_s=0.0, duration_s=0.2, target=0.7))
+    d2.advance(BlockWindow(0, 0, 5), np.zeros(5), np.zeros(5))
+    t = d2.time
+    # a new ramp starts from the lever the running one has reached at its start time
+    d2.set_lever_ramp(LeverRamp(start_time_s=t, duration_s=0.1, target=0.1))
+    assert d2.lever_at(t) == pytest.approx(0.3 + 0.4 * t / 0.2, rel=1e-12)
+    init = Dyno(DP, 1180 * RPM, lever=0.5).initial_output()
+    assert init.crank_angle_deg.tolist() == [0.0] and init.time_s.tolist() == [0.0]
+    assert init.brake_lever.tolist() == [0.5]
+
+
+def test_torque_inputs_one_row_broadcast_and_wrong_shapes_named():
+    a, b = Dyno(DP, 1180 * RPM, lever=0.3), Dyno(DP, 1180 * RPM, lever=0.3)
+    oa = a.advance(BlockWindow(0, 0, 4), np.array([900.0]), np.array([100.0]))
+    ob = b.advance(BlockWindow(0, 0, 4), np.full(4, 900.0), np.full(4, 100.0))
+    assert np.array_equal(oa.speed_rad_s, ob.speed_rad_s) and oa.engine_torque_nm.shape == (4,)
+    with pytest.raises(ValueError, match=r"engine_torque_nm has shape \(2,\), expected \(4,\)"):
+        a.advance(BlockWindow(1, 4, 4), np.zeros(2), np.zeros(4))
+
+
+def test_config_lever_points_must_run_from_0_to_1():
+    from component_params import read_yaml_section
+
+    from sim_core.config import ConfigError, from_dict
+    for points in ([0.0, 0.25, 0.5, 0.75, 0.9], [0.1, 0.25, 0.5, 0.75, 1.0], [0.0, 0.5, 0.25, 0.75, 1.0]):
+        data = dict(read_yaml_section("dyno"), lever_points=points)
+        with pytest.raises(ConfigError, match="must rise strictly from 0 to 1"):
+            from_dict(DynoParams, data, "dyno")
