@@ -41,6 +41,31 @@ def test_auxiliary_and_speed_laws(params):
     assert out[5] == pytest.approx(fr.c_bearing_petroff * w)
 
 
+def test_piston_group_parts_in_closed_form(params):
+    """The module docstring's forms at one state, by hand: 40 deg after firing TDC, 60 bar, 1500 rpm.
+    Ring viscous c_rv sqrt(|U_p| (p_g + p_e)) |ds|, ring mixed c_rm (p_g + p_e)(1 - |sin a|) |ds|, skirt
+    c_sk |U_p| |ds|, bearings c_pet w + c_load |F| (p_g gas pressure above the crankcase)."""
+    fr = params.friction
+    g = params.geometry
+    out = np.zeros(6)
+    w = 1500 * math.pi / 30
+    phi = 220.0
+    _, ds, _ = piston_kinematics(phi, g.crank_radius_m, g.conrod_to_crank_ratio)
+    p, force = 60e5, 5.0e4
+    friction_torque_parts(fr.as_array(), phi, w, p, ds, force, 0.4, 0.1, out)
+    pg, pe, up = p - fr.crankcase_p_pa, fr.ring_elastic_pressure_pa, abs(w * ds)
+    a = math.radians(phi - 180.0)
+    assert out[0] == pytest.approx(fr.c_ring_viscous * math.sqrt(up * (pg + pe)) * abs(ds), rel=1e-12)
+    assert out[1] == pytest.approx(fr.c_ring_mixed * (pg + pe) * (1 - abs(math.sin(a))) * abs(ds), rel=1e-12)
+    assert out[2] == pytest.approx(fr.c_skirt * up * abs(ds), rel=1e-12)
+    assert out[3] == pytest.approx(fr.c_valve * math.sqrt(fr.valve_ref_rpm / 1500.0)
+                                   * (1 + fr.valve_lift_gain * 0.5), rel=1e-12)
+    assert out[5] == pytest.approx(fr.c_bearing_petroff * w + fr.c_bearing_load * force, rel=1e-12)
+    # below the crankcase pressure the gas does not load the rings: only the elastic pressure does
+    friction_torque_parts(fr.as_array(), phi, w, 0.5e5, ds, force, 0.0, 0.0, out)
+    assert out[1] == pytest.approx(fr.c_ring_mixed * pe * (1 - abs(math.sin(a))) * abs(ds), rel=1e-12)
+
+
 @pytest.mark.calibration
 def test_rated_fmep_and_split(params):
     """Full load, 1500 rpm: fmep 1.5-2.0 bar; accessories 20-30 %; piston group ~ valve train + bearings.
