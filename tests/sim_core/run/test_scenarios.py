@@ -131,3 +131,25 @@ def test_full_load_bsfc_boost_and_tc_speed_in_the_papers_ranges(full_load):
         assert s["bsfc_g_per_kwh"] == pytest.approx(bsfc, abs=0.5)
         assert s["boost_bar"] == pytest.approx(boost, abs=0.01)
         assert s["tc_speed_rpm"] == pytest.approx(tc, abs=200.0)
+
+
+@pytest.mark.validation
+def test_transient_main_chamber_pmax_on_the_papers_axis(ramp):
+    """Fig. 3's pmax axis spans 40-80 bar; docs/validation.md: 50 -> 63 bar, at most 69 in the ramp (margin
+    1 bar each). Nothing was fitted to the transient pmax (the calibration brought the nominal one in range)."""
+    cyc = ramp.plant.cycles[ramp.transient_from_cycle:]
+    pmax = np.array([c["pmax_main_bar"] for c in cyc])
+    assert ramp.steady["pmax_main_bar"] == pytest.approx(50.0, abs=1.0)
+    assert pmax[-1] == pytest.approx(63.0, abs=1.0)
+    assert pmax.max() <= 69.0 + 1.0
+    assert 40.0 <= pmax.min() and pmax.max() <= 80.0
+
+
+@pytest.mark.validation
+def test_part_load_bsfc_is_the_documented_miss():
+    """1180 rpm, 20 % load: the paper's Fig. 2 bsfc axis is 160-230 g/kWh; the model gives 308 g/kWh
+    (docs/validation.md: outside the axis), asserted within 3 g/kWh so a change is seen."""
+    r = run_scenario(load_scenario(STEADY, ["load_pct=20"]))
+    assert r.converged
+    assert r.last["bsfc_g_per_kwh"] == pytest.approx(308.0, abs=3.0)
+    assert r.last["bsfc_g_per_kwh"] > 230.0
