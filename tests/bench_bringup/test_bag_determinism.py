@@ -69,13 +69,37 @@ def first_bag(tmp_path_factory):
     return _record(tmp_path_factory.mktemp("first") / "bag")
 
 
-def test_single_process_records_the_same_bag(first_bag, tmp_path):
-    """`bench up --single-process` (the physics nodes in one process, one executor) records the same bag as
-    the graph of separate processes, byte for byte."""
+def _by_topic(path: Path) -> dict:
+    out: dict = {}
+    for topic, log_time, _publish, data in _messages(path):
+        out.setdefault(topic, []).append((log_time, data))
+    return out
+
+
+def test_single_process_records_the_same_physics(first_bag, tmp_path):
+    """`bench up --single-process` (the physics nodes in one process, one executor) records, on every topic but
+    /bench/status, the same messages at the same log times, byte for byte, as the graph of separate processes;
+    /bench/status goes through the same sequence of states and targets.
+
+    Not asserted: the whole file byte for byte. Under load (machine load ~14) the single-process bag once had a
+    /bench/status message at another block: the dyno publishes a status when its state or target changes, and the
+    LoadRamp goal arrives on wall time, so that block is not determined by the config."""
     # the console's "LoadRamp: ramp complete" line was missing in 1 of 3 single-process runs (with the same bag):
-    # not asserted here, the bag (which holds the ramp, see below) is
+    # not asserted here
     c = _record(tmp_path / "single" / "bag", "--single-process", ramp_line=False)
-    assert c.read_bytes() == first_bag.read_bytes(), first_difference(first_bag, c)
+    a_topics, c_topics = _by_topic(first_bag), _by_topic(c)
+    assert a_topics.keys() == c_topics.keys()
+    for topic in a_topics:
+        if topic != "/bench/status":
+            assert a_topics[topic] == c_topics[topic], topic
+    from mcap_ros2.reader import read_ros2_messages
+
+    def states(path):
+        seq = [(m.ros_msg.state, m.ros_msg.target_load_pct) for m in read_ros2_messages(str(path),
+                                                                                       topics=["/bench/status"])]
+        seq = [(st, None if math.isnan(t) else t) for st, t in seq]
+        return [x for i, x in enumerate(seq) if i == 0 or x != seq[i - 1]]
+    assert states(first_bag) == states(c) and "RAMPING" in {st for st, _ in states(c)}
 
 
 def test_the_same_config_records_the_same_bag_bit_for_bit(first_bag, tmp_path):
