@@ -153,7 +153,7 @@ class Governor:
         """Advance one degree per speed sample; returns the rack and rack velocity at the end of each."""
         speeds = np.ascontiguousarray(speeds_rad_s, dtype=np.float64)
         if not np.all(np.isfinite(speeds)) or np.any(speeds <= 0.0):
-            bad = speeds[~(np.isfinite(speeds) & (speeds > 0.0))][0]
+            bad = float(speeds[~(np.isfinite(speeds) & (speeds > 0.0))][0])
             raise ValueError(f"governor: shaft speed_rad_s = {bad!r}: must be finite and > 0")
         z_out = np.empty_like(speeds)
         v_out = np.empty_like(speeds)

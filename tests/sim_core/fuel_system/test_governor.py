@@ -116,9 +116,9 @@ def test_equilibrium_rack_is_where_the_ode_settles():
 
 def test_bad_speed_and_unreachable_point_are_named():
     gov = Governor(GP)
-    with pytest.raises(ValueError, match=r"speed_rad_s = .*-5\.0\b"):
+    with pytest.raises(ValueError, match=r"speed_rad_s = -5\.0: must be finite"):
         gov.integrate(np.array([150.0, -5.0, 150.0]))
-    with pytest.raises(ValueError, match=r"speed_rad_s = .*nan"):
+    with pytest.raises(ValueError, match=r"speed_rad_s = nan: must be finite"):
         gov.integrate(np.array([150.0, np.nan]))
     with pytest.raises(ValueError, match=r"at 2500\.0 rpm"):
         gov.lever_for_equilibrium(11.0, 2500 * RPM)
