@@ -21,7 +21,7 @@ endif
 AMENT_SOURCES := $(wildcard ros_pkgs/*/package.xml) $(wildcard ros_pkgs/*/*/executables.py) \
                  $(LAUNCH_LIST) scripts/register_ament.py
 
-.PHONY: setup demo test bench env clean
+.PHONY: setup demo test bench env mutation clean
 
 setup: $(MSGS_STAMP) $(AMENT_STAMP)
 
@@ -62,6 +62,11 @@ test: setup
 
 bench: setup
 	$(PY) benchmarks/run_all.py
+
+# mutation testing of the core physics and second-law modules (cosmic-ray, one worker; not in CI; long:
+# see docs/testing.md). Results in build/mutation/<module>.report.txt; a second run resumes where it stopped.
+mutation: setup
+	scripts/mutation.sh
 
 clean:
 	rm -rf build $(VENV)

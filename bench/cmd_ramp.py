@@ -26,12 +26,15 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     import rclpy
     from rclpy.node import Node
+    from rclpy.signals import SignalHandlerOptions
 
     from bench_bringup.console import RampClient
     from bench_wire import topics
     from sim_core.run.scenarios import RampCommand
 
-    rclpy.init()
+    # rclpy's own SIGINT handler shuts the context down, after which the cancel below could not be sent (Ctrl-C
+    # then left the goal armed on the dyno): keep Python's, which raises KeyboardInterrupt and nothing else
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = Node("bench_ramp")
     client = RampClient(node)
     try:
