@@ -85,8 +85,10 @@ throat:                       # sim_core.cylinder.flow.ThroatParams  (holes: eng
   discharge_coefficient: 0.8  # assumed (MODEL.md 3)
 
 combustion:                   # sim_core.cylinder.combustion.CombustionParams  (paper Eqs. 1-3)
-  # Calibrated with heat_transfer and the full plant to the paper's nominal point (1180 rpm, 75 % load,
-  # `bench run config/scenarios/steady.yaml --analyse`): main-chamber share of the irreversibilities 94 %,
+  # Calibrated (2026-12-15, before MODEL.md 9 retired the 94 % main-chamber share as a target; the
+  # recalibration to the paper's behaviour is issue 11) with heat_transfer and the full plant to the paper's
+  # nominal point (1180 rpm, 75 % load, `bench run config/scenarios/steady.yaml --analyse`): main-chamber share
+  # of the irreversibilities 94 %,
   # prechamber share of the heat-loss term 8 %, work 42.24 %, heat loss 17.9 % of the fuel availability
   # (model: 93.2 / 7.0 / 40.9 / 16.5), and the main-chamber pmax of Fig. 3 (axis 40-80 bar; model 63 bar after
   # the 10 -> 75 % ramp). A prechamber that ignites (pre_k2 >= 1.5e4) burns the O2 it holds and draws in,

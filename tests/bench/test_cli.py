@@ -2,6 +2,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -134,14 +135,16 @@ def test_bench_analyse_of_a_run_directory(analysed_run, tmp_path, capsys):
 
 def test_bench_demo_is_bench_up_of_the_load_ramp_scenario(monkeypatch):
     """``bench demo`` (what ``make demo`` runs) hands ``bench up`` the load-ramp scenario with recording, the
-    ramp and a process per node, its --set overrides passed through (the graph run itself is tested in
-    tests/bench_bringup)."""
-    from bench import cmd_up
-    seen = []
+    ramp and a process per node, its --set overrides passed through, then compares that bag with the lab file
+    (the graph run itself is tested in tests/bench_bringup, the comparison in tests/bench_labdata)."""
+    from bench import cmd_demo, cmd_up
+    seen, compared = [], []
     monkeypatch.setattr(cmd_up, "run", lambda ns: seen.append(ns) or 0)
+    monkeypatch.setattr(cmd_demo, "compare_with_lab", lambda bag: compared.append(bag) or 0)
     assert main(["demo", "--set", "transient_cycles=3", "-q"]) == 0
     (ns,) = seen
     assert ns.scenario == RAMP and ns.overrides == ["transient_cycles=3"] and ns.quiet
-    assert (ns.no_record, ns.no_ramp, ns.single_process, ns.out, ns.cycles) == (False, False, False, None, None)
+    assert (ns.no_record, ns.no_ramp, ns.single_process, ns.cycles) == (False, False, False, None)
+    assert compared == [Path(ns.out)] and Path(ns.out).parent == REPO_ROOT / "bags"
     from sim_core.run.scenario_config import load_scenario
     assert load_scenario(ns.scenario, ns.overrides).scenario.transient_cycles == 3

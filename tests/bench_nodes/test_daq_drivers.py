@@ -4,6 +4,8 @@ import sys
 import textwrap
 
 import numpy as np
+import re
+
 import pytest
 
 from bench_nodes.daq_drivers import BUILTIN, ReplayDriver, SimDriver, load_driver
@@ -85,5 +87,7 @@ def test_entry_point_loader_finds_a_registered_driver(tmp_path, monkeypatch):
     d.configure({"x": 1})
     assert d.params == {"x": 1}
     assert isinstance(load_driver("replay"), BUILTIN["replay"]) and isinstance(load_driver("sim"), SimDriver)
-    with pytest.raises(ValueError, match=r"daq driver = 'nidaq': unknown \(known: fake, replay, sim\)"):
+    with pytest.raises(ValueError, match=re.escape("daq driver = 'nidaq': unknown (known: ")) as refused:
         load_driver("nidaq")
+    listed = str(refused.value).rpartition("(known: ")[2].rstrip(")").split(", ")
+    assert {*BUILTIN, "fake"} <= set(listed) and listed == sorted(listed)

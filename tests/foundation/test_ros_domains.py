@@ -3,10 +3,14 @@ outside the ephemeral ports and the domains other runs on this machine use, neve
 import os
 import subprocess
 import sys
+import importlib.util
 import textwrap
 from pathlib import Path
 
-import conftest
+# tests/conftest.py itself (a bare `import conftest` finds whichever conftest.py pytest put on sys.path first)
+_spec = importlib.util.spec_from_file_location("tests_conftest", Path(__file__).resolve().parents[1] / "conftest.py")
+conftest = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(conftest)
 import pytest
 
 TESTS = Path(__file__).resolve().parents[1]

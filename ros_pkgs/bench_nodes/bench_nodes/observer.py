@@ -28,12 +28,16 @@ class GatedPublisher:
         self._queue.append(msg)
         self.poll()
 
+    @property
+    def held(self) -> bool:
+        """Messages are waiting for the expected subscribers."""
+        return bool(self._queue)
+
     def poll(self) -> None:
         if self._queue is not None and self.publisher.get_subscription_count() >= self.expected:
             queue, self._queue = self._queue, None
             for msg in queue:
                 publish_blocking(self.publisher, msg)
-
 
 
 def flush_publishers(node: Node, budget_s: float = 120.0) -> None:
@@ -68,6 +72,19 @@ class ObserverNode(Node):
         self._gated.append(gated)
         return gated
 
+    def release_gates(self, executor, budget_s: float = 30.0) -> bool:
+        """At shutdown: wait (spinning, at most ``budget_s``) until every gated publisher has its subscribers and
+        has sent what it held, so a late-matched recorder still gets the first outputs; False if one stayed shut."""
+        end = time.monotonic() + budget_s
+        while any(g.held for g in self._gated) and time.monotonic() < end:
+            for g in self._gated:
+                g.poll()
+            executor.spin_once(timeout_sec=0.05)
+        shut = [g.publisher.topic_name for g in self._gated if g.held]
+        if shut:
+            self.get_logger().warning(f"no subscriber matched {', '.join(shut)} before the end: its output is lost")
+        return not shut
+
     def subscribe_raw(self, msg_cls, topic: str, callback) -> None:
         """``callback(raw)`` for each message of the reliable keep-all block ``topic``."""
         def counted(raw):
@@ -95,6 +112,8 @@ def spin_observer(node: Node, kind: str = "events") -> int:
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
         drain(executor, lambda: node.messages_handled)
+        if isinstance(node, ObserverNode):
+            node.release_gates(executor)
         flush_publishers(node)
     finally:
         executor.remove_node(node)
