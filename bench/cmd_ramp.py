@@ -6,6 +6,7 @@ Exit code 0 when the ramp completed, 1 when it was refused or cancelled.
 """
 from __future__ import annotations
 
+import signal
 import sys
 import time
 
@@ -55,13 +56,19 @@ def run(args) -> int:
             print("bench ramp: the bench rejected the goal", file=sys.stderr)
             return 1
         res_fut = handle.get_result_async()
+        # Ctrl-C sets a flag (a KeyboardInterrupt raised inside the executor could leave it half-way through a
+        # callback, and the cancel's answer would then never be handled); the loop then cancels the goal
+        interrupted = []
+        previous = signal.signal(signal.SIGINT, lambda *_: interrupted.append(1))
         try:
-            while not res_fut.done() and time.monotonic() < deadline:
+            while not res_fut.done() and time.monotonic() < deadline and not interrupted:
                 rclpy.spin_once(node, timeout_sec=0.1)
-        except KeyboardInterrupt:
+        finally:
+            signal.signal(signal.SIGINT, previous)
+        if interrupted and not res_fut.done():
             cancel = handle.cancel_goal_async()
-            rclpy.spin_until_future_complete(node, cancel, timeout_sec=5.0)
-            rclpy.spin_until_future_complete(node, res_fut, timeout_sec=5.0)
+            rclpy.spin_until_future_complete(node, cancel, timeout_sec=30.0)
+            rclpy.spin_until_future_complete(node, res_fut, timeout_sec=30.0)
         if not res_fut.done():
             print("bench ramp: timed out waiting for the result", file=sys.stderr)
             return 1

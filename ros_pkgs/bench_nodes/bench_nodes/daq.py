@@ -18,6 +18,7 @@ from bench_msgs.msg import (
     ShaftState,
 )
 
+from bench_nodes import parameters
 from bench_nodes.daq_drivers import load_driver
 from bench_nodes.observer import ObserverNode, run_observer
 from bench_wire import convert, topics
@@ -41,10 +42,13 @@ class DaqNode(ObserverNode):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("daq", **kwargs)
-        self.declare_parameter("driver", "sim")
-        self.declare_parameter("file", "")
-        self.declare_parameter("snapshot", "")
-        self.declare_parameter("engine_file", str(DEFAULT_ENGINE_FILE))
+        parameters.declare(self, "driver", "sim", "DAQ driver: sim, replay, mdf or an installed one (docs/daq.md); "
+                           "per run", read_only=True)
+        parameters.declare(self, "file", "", "the driver's file (replay: CSV, mdf: MDF4); per run", read_only=True)
+        parameters.declare(self, "snapshot", "", "the run's initial state, whose engine configuration gives the "
+                           "swept volume and the brake's full-load curve; per run", read_only=True)
+        parameters.declare(self, "engine_file", str(DEFAULT_ENGINE_FILE), "engine configuration used without a "
+                           "snapshot (a replayed run); per run", read_only=True)
         engine = self._engine()
         self.swept_volume_m3 = engine.engine.swept_volume_m3
         self._brake = Dyno(engine.dyno, 100.0)   # only its load % conversion (full-load torque curve)

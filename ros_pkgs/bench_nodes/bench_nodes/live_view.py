@@ -25,6 +25,7 @@ starts and stops with the others (docs/live.md).
 """
 from __future__ import annotations
 
+import functools
 import math
 import signal
 import sys
@@ -37,6 +38,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from bench_bag import format as fmt
 from bench_bag import order as bag_order
+from bench_nodes import parameters
 from bench_nodes.lockstep import make_executor
 from bench_wire import topics
 
@@ -179,12 +181,14 @@ class LiveView(Node):
         super().__init__("live_view", **kwargs)
         import foxglove
 
-        self.declare_parameter("port", DEFAULT_PORT)
-        self.declare_parameter("host", "127.0.0.1")
-        self.declare_parameter("topics", [""])
-        self.declare_parameter("flatten", True)
-        self.declare_parameter("depth", 100)
-        self.declare_parameter("backlog", 4096)
+        declare = functools.partial(parameters.declare, self, read_only=True)
+        declare("port", DEFAULT_PORT, "TCP port of the Foxglove WebSocket server", min_value=1, max_value=65535)
+        declare("host", "127.0.0.1", "address the server listens on (127.0.0.1: this host only)")
+        declare("topics", [""], "topics to serve (empty: every bench topic)")
+        declare("flatten", True, "also serve per-degree JSON channels /live<topic> (docs/live.md)")
+        declare("depth", 100, "queue depth of each best-effort subscription", min_value=1, max_value=100000)
+        declare("backlog", 4096, "messages the server queues per client before dropping the oldest", min_value=1,
+                max_value=1000000)
         wanted = [t for t in self.get_parameter("topics").value if t]
         self.wanted = {t if t.startswith("/") else "/" + t for t in wanted} or None
         self.depth = int(self.get_parameter("depth").value)
