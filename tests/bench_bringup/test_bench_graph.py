@@ -7,22 +7,15 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 import yaml
+from bench_up import ROOT, SCENARIO, bench, up_in_background, wait_for_status
 
 from bench_wire import messages as msg_defs
 from bench_wire import topics
 
 pytestmark = pytest.mark.ros
-ROOT = Path(__file__).resolve().parents[2]
-SCENARIO = str(ROOT / "config" / "scenarios" / "load_ramp.yaml")
-
-
-def bench(*args, timeout=900, **kw):
-    return subprocess.run([sys.executable, "-m", "bench", *args], cwd=ROOT, capture_output=True, text=True,
-                          timeout=timeout, **kw)
 
 
 @pytest.fixture(scope="module")
@@ -121,38 +114,17 @@ def test_replay_through_a_fresh_analyser_reproduces_the_recorded_availability(ba
         assert sorted(got[topic]) == sorted(want[topic]), topic   # cylinders interleave freely; bytes exact
 
 
-def _up_in_background(tmp_path, *extra):
-    bag_dir = tmp_path / "bag"
-    proc = subprocess.Popen([sys.executable, "-m", "bench", "up", SCENARIO, "--no-ramp", "--out", str(bag_dir),
-                             "-q", *extra], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    return proc, bag_dir
-
-
-def _wait_for_status(node, timeout_s=120.0, min_block=1):
-    import rclpy
-    from bench_msgs.msg import BenchStatus
-
-    from bench_wire.qos import LATCHED
-
-    seen = []
-    sub = node.create_subscription(BenchStatus, topics.STATUS, seen.append, LATCHED)
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not (seen and seen[-1].block_index >= min_block):
-        rclpy.spin_once(node, timeout_sec=0.1)
-    node.destroy_subscription(sub)
-    return seen[-1] if seen else None
-
 
 def _running_bench(tmp_path):
     """`bench up` (recording, no ramp, long) in the background, once it has done 40 blocks."""
     import rclpy
     from rclpy.node import Node
 
-    proc, bag_dir = _up_in_background(tmp_path, "--cycles", "400")
+    proc, bag_dir = up_in_background(tmp_path, "--cycles", "400")
     rclpy.init()
     node = Node("bench_test_watcher")
     try:
-        assert _wait_for_status(node, min_block=40) is not None, "bench did not come up"
+        assert wait_for_status(node, min_block=40) is not None, "bench did not come up"
     finally:
         node.destroy_node()
         rclpy.shutdown()
@@ -169,11 +141,11 @@ def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
 
     from bench_wire.qos import LOCKSTEP_QOS
 
-    proc, _ = _up_in_background(tmp_path, "--cycles", "400", "--no-record")
+    proc, _ = up_in_background(tmp_path, "--cycles", "400", "--no-record")
     rclpy.init()
     node = Node("bad_commands_test")
     try:
-        assert _wait_for_status(node) is not None, "bench did not come up"
+        assert wait_for_status(node) is not None, "bench did not come up"
         levers = []
         node.create_subscription(BrakeState, topics.BRAKE, lambda m: levers.extend(m.brake_lever), LOCKSTEP_QOS)
         client = ActionClient(node, LoadRamp, topics.LOAD_RAMP)
