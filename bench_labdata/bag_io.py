@@ -107,25 +107,22 @@ def read_rasters(bag: str | Path, topics=None, require: bool = True) -> dict[str
     return out
 
 
+# the DAQ channel messages: (topic, type suffix) -> (raster kind, axis field)
+_DAQ_RASTERS = {(DAQ_TIME, "/DaqTimeChannels"): ("time", "time_s"),
+                (DAQ_CRANK, "/DaqCrankChannels"): ("angle", "crank_angle_deg")}
+
+
 def _add(out: dict, topic: str, msgtype: str, msg, log_s: float) -> None:
-    if topic == DAQ_TIME or msgtype.endswith("/DaqTimeChannels"):
-        r = out.setdefault(topic, Raster(topic, "time"))
-        n = len(msg.time_s)
-        r.axis.append(np.asarray(msg.time_s, dtype=float))
-        vals = np.asarray(msg.values, dtype=float).reshape(len(msg.names), n)
-        for name, unit, v in zip(msg.names, msg.units, vals):
-            r.channels.setdefault(name, []).append(v)
-            r.units[name] = unit
-        return
-    if topic == DAQ_CRANK or msgtype.endswith("/DaqCrankChannels"):
-        r = out.setdefault(topic, Raster(topic, "angle"))
-        n = len(msg.crank_angle_deg)
-        r.axis.append(np.asarray(msg.crank_angle_deg, dtype=float))
-        vals = np.asarray(msg.values, dtype=float).reshape(len(msg.names), n)
-        for name, unit, v in zip(msg.names, msg.units, vals):
-            r.channels.setdefault(name, []).append(v)
-            r.units[name] = unit
-        return
+    for (daq_topic, suffix), (kind, axis_field) in _DAQ_RASTERS.items():
+        if topic == daq_topic or msgtype.endswith(suffix):
+            r = out.setdefault(topic, Raster(topic, kind))
+            axis = np.asarray(getattr(msg, axis_field), dtype=float)
+            r.axis.append(axis)
+            vals = np.asarray(msg.values, dtype=float).reshape(len(msg.names), len(axis))
+            for name, unit, v in zip(msg.names, msg.units, vals):
+                r.channels.setdefault(name, []).append(v)
+                r.units[name] = unit
+            return
     header = getattr(msg, "header", None)
     units = field_units(msgtype)
     if header is not None and hasattr(header, "n_deg") and hasattr(header, "start_deg"):
