@@ -129,3 +129,20 @@ def test_the_same_config_records_the_same_bag_bit_for_bit(first_bag, tmp_path):
     clock = [m.ros_msg.clock.sec + 1e-9 * m.ros_msg.clock.nanosec for m in read_ros2_messages(str(a), topics=["/clock"])]
     gaps = np.diff(clock[:-1])
     assert len(clock) > 50 and gaps.min() >= 0.005 and gaps.max() < 0.005 + 0.0015, (len(clock), gaps.min(), gaps.max())
+
+
+def test_every_recorded_message_is_canonical_cdr(first_bag):
+    """Every message in the bag has zero alignment padding: the bytes depend on the message only, never on what
+    an earlier message left in a DDS buffer (a typed rclpy publish leaves such stale bytes: bench_wire.cdr)."""
+    from mcap.reader import make_reader
+
+    from bench_wire.cdr import canonical
+    from bench_wire.messages import rclpy_class
+
+    with open(first_bag, "rb") as f:
+        reader = make_reader(f)
+        stale: dict[str, int] = {}
+        for schema, channel, message in reader.iter_messages():
+            if canonical(message.data, rclpy_class(schema.name)) != bytes(message.data):
+                stale[channel.topic] = stale.get(channel.topic, 0) + 1
+    assert not stale, f"messages with non-zero padding, per topic: {stale}"

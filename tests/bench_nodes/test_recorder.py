@@ -23,7 +23,9 @@ def test_recorded_bytes_equal_the_published_ones(node, tmp_path):
             for t, n in topic_type.items()}
     status_topic = next(t for t, n in topic_type.items() if n.endswith("BenchStatus"))
     status = [i for i in items if i[0] == status_topic]
-    pubs[status_topic].publish(status[-1][2])  # latched before the recorder exists: it must still get it
+    # the bench's publishers send canonical CDR bytes (bench_nodes.lockstep.publish_blocking); a typed publish
+    # would leave stale bytes in the alignment padding (bench_wire.cdr.canonical), not what this test is about
+    pubs[status_topic].publish(status[-1][3])  # latched before the recorder exists: it must still get it
     expected = {t: [i[3] for i in items if i[0] == t and t != status_topic] for t in topic_type}
     expected[status_topic] = [status[-1][3]]
 
@@ -31,9 +33,9 @@ def test_recorded_bytes_equal_the_published_ones(node, tmp_path):
     proc = rp.start(bag, "--topics", *sorted(topic_type), "--meta", "scenario=recorder-test")
     try:
         assert rp.wait_subscribed(pubs.values()), "the recorder did not subscribe"
-        for topic, name, msg, data, _t in items:
+        for topic, _name, _msg, data, _t in items:
             if topic != status_topic:
-                pubs[topic].publish(msg)
+                pubs[topic].publish(data)
         total = sum(len(v) for v in expected.values())
         assert rp.wait_until(lambda: rp.live_message_count(bag) >= total, 60.0), rp.live_message_count(bag)
     finally:

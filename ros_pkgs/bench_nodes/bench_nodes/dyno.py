@@ -24,6 +24,7 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rosgraph_msgs.msg import Clock
 
 from bench_nodes import parameters
+from bench_nodes.lockstep import publish_blocking
 from bench_nodes.physics_node import PhysicsNode
 from bench_wire import convert, topics
 from bench_wire.codec import RecordCodec
@@ -269,7 +270,7 @@ class DynoNode(PhysicsNode):
 
     def _on_stop(self, request, response):
         self.state = "STOPPED"
-        self.status_pub.publish(self._status(self._last_shaft, self.blocks_done))
+        publish_blocking(self.status_pub, self._status(self._last_shaft, self.blocks_done))
         self.finished = True
         response.success, response.message = True, f"stopping after block {self.blocks_done}: {request.reason}"
         return response

@@ -23,6 +23,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
 from bench_nodes import parameters
+from bench_wire.cdr import encode_message
 from bench_wire.header import read_header
 from bench_wire.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 
@@ -34,14 +35,19 @@ class LockstepError(RuntimeError):
 def publish_blocking(pub, msg, timeout_s: float = 120.0) -> None:
     """Publish on a reliable keep-all topic, waiting while a slow reader's history is full.
 
+    A message object goes out as its canonical CDR bytes (``encode_message``, zero padding): a typed
+    ``publish`` (rmw_fastrtps) leaves stale bytes of an earlier message in the alignment padding, which
+    depend on the DDS buffer pool's timing and would make the recorded bag differ from run to run.
+
     Fast DDS gives up a write after its max blocking time (100 ms) when a reader has not taken its samples
     yet; that is back-pressure, not a fault, so retry until ``timeout_s`` has passed and only then raise."""
     from rclpy._rclpy_pybind11 import RCLError
 
+    data = msg if isinstance(msg, (bytes, bytearray, memoryview)) else encode_message(msg)
     deadline = time.monotonic() + timeout_s
     while True:
         try:
-            pub.publish(msg)
+            pub.publish(bytes(data))
             return
         except RCLError as exc:
             if "cannot publish" not in str(exc) or time.monotonic() > deadline:
