@@ -48,9 +48,10 @@ class Conditions:
     peg_bar: float | None = None
 
 
-def _heat_params(engine_file):
-    from sim_core.run.engine_config import EngineConfig
+def heat_params(engine_file):
+    """The Annand constants (``heat_transfer`` section) of the engine config."""
     from sim_core.config import CONFIG_DIR
+    from sim_core.run.engine_config import EngineConfig
 
     return EngineConfig.load(engine_file or CONFIG_DIR / "engine.yaml").heat_transfer
 
@@ -138,12 +139,16 @@ def _first_law(phi, pm, pp, vm, vp, m0, geom, ht, omega, rad_from_deg, with_pre)
 
 def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_bar=None, engine_file=None) -> dict:
     """The analysis of one cycle (phi in [0, 720) at 1 degCA, pressures in bar)."""
-    from sim_core.second_law.terms import DeadState, chamber_availability, combustion_irreversibility_estimate
-    from sim_core.second_law.terms import fuel_chemical_availability
     from sim_core.properties import thermo
+    from sim_core.second_law.terms import (
+        DeadState,
+        chamber_availability,
+        combustion_irreversibility_estimate,
+        fuel_chemical_availability,
+    )
 
     geom = geom or pressure.geometry(engine_file)
-    ht = ht or _heat_params(engine_file)
+    ht = ht or heat_params(engine_file)
     phi = np.asarray(phi, dtype=float)
     ivc, evo = geom.ivc_deg, geom.evo_deg
     pm_all = _prepare(phi, p_main_bar, cond, ivc)
@@ -185,6 +190,13 @@ def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_b
             "_curves": {"phi_deg": ph, "mfb": (cum - cum[k_min]) / burned if burned > 0 else cum * 0, "t_k": t}}
 
 
+def analyse_cycle_pair(phi, p_main_bar, pre, cond: Conditions, geom, ht) -> dict:
+    """``analyse_cycle`` of one main-chamber cycle with the prechamber's (``(phi, p_bar)`` or None) interpolated
+    onto its angles; ``prechamber_pressure`` says which was used."""
+    pp = None if pre is None else np.interp(phi, pre[0], pre[1])
+    return {"prechamber_pressure": pp is not None, **analyse_cycle(phi, p_main_bar, cond, geom, ht, pp)}
+
+
 def _mfb(phi, cum, fractions=(0.1, 0.5, 0.9)) -> dict[str, float]:
     return pressure.mfb_angles(phi, cum, fractions)
 
@@ -207,9 +219,8 @@ def analyse_paths(lab, map, out=None, engine_file=None, speed_rpm=None, trapped_
 
     from bench_labdata.align import complete_cycles
     from bench_labdata.channel_map import apply_map, load_map
-    from bench_labdata.readers import read_labs
-
     from bench_labdata.channels import CrankChannel
+    from bench_labdata.readers import read_labs
 
     cmap = load_map(map)
     m = apply_map(cmap, read_labs(lab))
@@ -231,20 +242,16 @@ def analyse_paths(lab, map, out=None, engine_file=None, speed_rpm=None, trapped_
         raise LabDataError("pressure analysis: no engine speed (map a speed_rpm channel or give --speed-rpm)")
     cond = Conditions(speed, None if trapped_mass_mg is None else trapped_mass_mg * 1e-6, mean_of("air_flow_kg_s"),
                       mean_of("exhaust_manifold_t_k"), filter_deg, peg_bar)
-    geom, ht = pressure.geometry(engine_file), _heat_params(engine_file)
+    geom, ht = pressure.geometry(engine_file), heat_params(engine_file)
     results, curves = {}, {}
     for name in mains:
         ch, pre = m.crank[name], m.crank.get(name.replace("_main_", "_pre_"))
         rows = []
         for c in complete_cycles(ch):
-            phi, p = ch.of_cycle(c)
-            pp = None
-            if pre is not None and c in complete_cycles(pre):
-                pphi, pv = pre.of_cycle(c)
-                pp = np.interp(phi, pphi, pv)
-            r = analyse_cycle(phi, p, cond, geom, ht, pp)
+            r = analyse_cycle_pair(*ch.of_cycle(c), pre.of_cycle(c) if pre is not None and c in complete_cycles(pre)
+                                   else None, cond, geom, ht)
             curves[(name, c)] = r.pop("_curves")
-            rows.append({"cycle": c, "prechamber_pressure": pp is not None, **r})
+            rows.append({"cycle": c, **r})
         if not rows:
             raise LabDataError(f"channel {name}: no complete cycle in the lab data")
         results[name] = rows

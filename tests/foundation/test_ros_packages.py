@@ -130,12 +130,12 @@ def test_register_ament_is_idempotent_and_removes_what_left_the_table(tmp_path):
         assert proc.returncode == 0, proc.stderr
         return proc.stdout
 
-    assert "0 changes" not in run()
+    assert "(0 changes)" not in run()  # "(20 changes)" holds "0 changes"
     stale = prefix / "lib/bench_nodes/old_tool"
     stale.write_text((prefix / "lib/bench_nodes/dyno").read_text().replace("'dyno'", "'old_tool'"))
     mine = prefix / "lib/bench_nodes/not_ours"
     mine.write_text("#!/bin/sh\n")
-    assert "0 changes" not in run()
+    assert "(0 changes)" not in run()
     assert not stale.exists() and mine.exists()  # only what the script wrote is removed
     assert "(0 changes)" in run()
     assert {p.name for p in (prefix / "lib/bench_nodes").iterdir()} == set(EXECUTABLES) | {"not_ours"}

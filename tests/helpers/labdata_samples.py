@@ -150,3 +150,70 @@ def write_block_bag(path: Path, trace: dict[str, np.ndarray], block_deg: int = 1
             w.write(cf, ns, store.serialize_cdr(T["std_msgs/msg/Float64"](data=float(trace["rack_mm"][s])),
                                                 "std_msgs/msg/Float64"))
     return path
+
+
+def write_daq_bag(path: Path, steady_dir: Path, cylinders=(1, 4), block_deg: int = 10) -> Path:
+    """A lab bag as the DAQ node records one, written by rosbags from a steady run's results: /daq/crank
+    (the main-chamber pressure of ``cylinders`` [bar] on the engine angle, ``block_deg`` per message, with its
+    BlockHeader) and /daq/time (speed_rpm, air_flow_kg_s, exhaust_manifold_t_k, the samples of each block)."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from bench_bag.typestore import typestore
+
+    store = typestore()
+    T = store.types
+    Time, Header = T["builtin_interfaces/msg/Time"], T["bench_msgs/msg/BlockHeader"]
+    with np.load(steady_dir / "results.npz") as z:
+        theta, t = z["shaft.crank_angle_deg"], z["shaft.time_s"]
+        p = np.vstack([z[f"cyl{i}.main_p_pa"] / 1e5 for i in cylinders])
+        cond = np.vstack([z["shaft.speed_rad_s"] * 30 / np.pi, z["air.compressor_mass_flow_kg_s"], z["air.exhaust_t_k"]])
+    names = [f"cyl{i}_main_p" for i in cylinders]
+    with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+        cc = w.add_connection("/daq/crank", "bench_msgs/msg/DaqCrankChannels", typestore=store)
+        ct = w.add_connection("/daq/time", "bench_msgs/msg/DaqTimeChannels", typestore=store)
+        for b, s in enumerate(range(0, len(theta) - block_deg + 1, block_deg)):
+            sl = slice(s, s + block_deg)
+            end = t[s + block_deg - 1]
+            stamp = Time(sec=int(end), nanosec=int(round((end % 1) * 1e9)) % 1_000_000_000)
+            head = Header(stamp=stamp, block_index=b + 1, start_deg=int(round(theta[s])) - 1, n_deg=block_deg)
+            ns = int(round(end * 1e9))
+            crank = T["bench_msgs/msg/DaqCrankChannels"](
+                header=head, driver="lab", names=names, units=["bar"] * len(names), crank_angle_deg=theta[sl].copy(),
+                values=p[:, sl].reshape(-1).copy())
+            w.write(cc, ns, store.serialize_cdr(crank, "bench_msgs/msg/DaqCrankChannels"))
+            tm = T["bench_msgs/msg/DaqTimeChannels"](
+                stamp=stamp, driver="lab", names=["speed_rpm", "air_flow_kg_s", "exhaust_manifold_t_k"],
+                units=["rpm", "kg/s", "K"], time_s=t[sl].copy(), values=cond[:, sl].reshape(-1).copy())
+            w.write(ct, ns + 1, store.serialize_cdr(tm, "bench_msgs/msg/DaqTimeChannels"))
+    return path
+
+
+def daq_bag_map(path: Path, cylinders=(1, 4)) -> Path:
+    """The channel map of ``write_daq_bag``'s bag for ``bench analyse-pressure`` (bench names, cylinder angle)."""
+    import yaml
+
+    m = {"channels": {"speed_rpm": {"bench": "speed_rpm"}, "air_flow_kg_s": {"bench": "air_flow_kg_s"},
+                      "exhaust_manifold_t_k": {"bench": "exhaust_manifold_t_k"},
+                      **{f"cyl{i}_main_p": {"cylinder": i, "chamber": "main"} for i in cylinders}},
+         "crank": {"tdc_deg": 180.0, "tdc_fit": False}}
+    path.write_text(yaml.safe_dump(m))
+    return path
+
+
+def feed_daq_bag(stream, bag: Path) -> list[dict]:
+    """Every /daq message of ``bag`` in log-time order into a bench_labdata PressureStream; all its results."""
+    from rosbags.highlevel import AnyReader
+
+    from bench_bag.typestore import typestore
+
+    rows = []
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        for conn, _t, raw in reader.messages():
+            m = reader.deserialize(raw, conn.msgtype)
+            values = np.asarray(m.values, dtype=float).reshape(len(m.names), -1)
+            if conn.topic == "/daq/crank":
+                st = m.header.stamp
+                rows += stream.feed_crank(m.names, m.units, m.crank_angle_deg, values, st.sec + 1e-9 * st.nanosec)
+            elif conn.topic == "/daq/time":
+                rows += stream.feed_time(m.names, m.units, m.time_s, values)
+    return rows + stream.finish()

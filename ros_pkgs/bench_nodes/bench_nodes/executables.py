@@ -12,6 +12,7 @@ EXECUTABLES = {
     "cylinder": "bench_nodes.run:cylinder",
     "physics_all": "bench_nodes.run_all:main",
     "analyser": "bench_nodes.analyser:main",
+    "pressure_analyser": "bench_nodes.pressure_analyser:main",
     "daq": "bench_nodes.daq:main",
     "recorder": "bench_nodes.recorder:main",
     "player": "bench_nodes.player:main",

@@ -85,6 +85,9 @@ class ObserverNode(Node):
             self.get_logger().warning(f"no subscriber matched {', '.join(shut)} before the end: its output is lost")
         return not shut
 
+    def finish(self) -> None:
+        """Called once the backlog is drained, before the gates are released: a last output (none here)."""
+
     def subscribe_raw(self, msg_cls, topic: str, callback) -> None:
         """``callback(raw)`` for each message of the reliable keep-all block ``topic``."""
         def counted(raw):
@@ -113,6 +116,7 @@ def spin_observer(node: Node, kind: str = "events") -> int:
             executor.spin_once(timeout_sec=0.1)
         drain(executor, lambda: node.messages_handled)
         if isinstance(node, ObserverNode):
+            node.finish()
             node.release_gates(executor)
         flush_publishers(node)
     finally:
