@@ -4,7 +4,7 @@
 
 Rows: the in-process plant at 1500 rpm (K = 720 and 10, x real time), the physics graph at 1180 rpm (K = 10,
 9 processes + recorder), the demo graph (`bench up` of the load ramp: all 12 nodes) with its bag size per
-simulated second. Each row names its target and whether this run met it. Prints figures; asserts nothing.
+simulated second, and its replay at --rate 0 into a recorder (bench_replay). Each row names its target and whether this run met it. Prints figures; asserts nothing.
 """
 from __future__ import annotations
 
@@ -53,8 +53,13 @@ def demo_rows(cycles: int, tmp: Path) -> list[tuple]:
     sim_s = meta["duration"]["nanoseconds"] * 1e-9
     mb = sum(f.stat().st_size for f in bag.glob("*.mcap")) / 1e6
     rtf = sim_s / float(wall)
+    import bench_replay
+
+    r = bench_replay.measure(bag, tmp)
     return [(f"demo graph, 12 nodes, K = 10: RTF ({blocks} blocks)", rtf, ">= 1", rtf >= 1.0),
-            ("demo bag, full profile: MB per simulated second", mb / sim_s, "<= 12", mb / sim_s <= 12.0)]
+            ("demo bag, full profile: MB per simulated second", mb / sim_s, "<= 12", mb / sim_s <= 12.0),
+            (f"replay --rate 0 into a recorder: x real time ({r['lost']} lost)", r["x_real_time"], ">= 10",
+             r["x_real_time"] >= 10.0 and r["lost"] == 0)]
 
 
 def main() -> None:
