@@ -2,8 +2,8 @@
 # the assumptions are in docs/labdata.md). Angles are degrees after that cylinder's firing TDC; the % terms
 # are of the chemical availability of the fuel burned in the cycle.
 builtin_interfaces/Time stamp   # sim time of the DAQ block that completed the cycle
-string channel                  # the analysed main-chamber pressure channel, e.g. cyl1_main_p
 uint8 cylinder                  # cylinder number 1..6
+string channel                  # the analysed main-chamber pressure channel, e.g. cyl1_main_p
 int32 cycle                     # that cylinder's cycle index
 bool prechamber_pressure        # the prechamber's measured pressure was used (else the main's stands for both)
 float64 speed_rpm               # engine speed the analysis used [rpm]
