@@ -84,13 +84,16 @@ def run(args) -> int:
 def _transient(out: Path, result, name: str) -> None:
     """Per-cycle second law of the transient (``transient.csv``, Figs. 11-13) from the plant's trace."""
     from bench_reports.transient import write_transient
+    from sim_core.second_law.plant_balance import balance_of_plant_trace, engine_cycle_rows
     from sim_core.second_law.transient import analyse_plant_trace
 
     rows = analyse_plant_trace(result.plant).rows()
+    plant_rows = engine_cycle_rows(balance_of_plant_trace(result.plant, result.loaded.engine))
     speed = [(int(c["cycle"]), float(c["speed_rpm"])) for c in result.plant.cycles
              if c["cycle"] >= result.transient_from_cycle]
-    paths = write_transient(out, rows, speed, f"{name}:")
-    print(f"bench run: transient second law: {len(rows)} cylinder cycles -> {paths[0]}", file=sys.stderr)
+    paths = write_transient(out, rows, speed, f"{name}:", plant_rows=plant_rows)
+    print(f"bench run: transient second law: {len(rows)} cylinder cycles, {len(plant_rows)} plant-wide engine "
+          f"cycles -> {paths[0]}", file=sys.stderr)
 
 
 def _analyse(out: Path) -> int:

@@ -3,10 +3,13 @@
 Solves the scenario's initial steady state in-process, brings up every node in its own process from that
 state (dyno, fuel_pump, turbocharger, cylinder_1..6, analyser, daq, recorder), commands the load ramp
 through the /dyno/load_ramp action, records the bag under bags/, and prints the cycle-by-cycle summary
-and the second-law table from the bag. Ctrl-C stops every node cleanly.
+and the second-law table from the bag, with the plant-wide availability balance of the last engine cycle
+(``<bag>_run/availability.json``: the cylinders' engine-mean table and the plant balance). Ctrl-C stops every
+node cleanly.
 """
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -67,6 +70,10 @@ def run(args) -> int:
         print("  " + "\n  ".join(result.graph.stderr[name].strip().splitlines()[-5:]), file=sys.stderr)
     if not args.no_record:
         report = print_report(result.bag)
+        result.run_dir.mkdir(parents=True, exist_ok=True)
+        (result.run_dir / "availability.json").write_text(json.dumps(
+            {"engine_mean": report["second_law"], "plant": report["plant_second_law"]}, indent=2, default=float)
+            + "\n")
         if report["rows"]:
             from bench_reports.cycle_plots import plot_cycles
 

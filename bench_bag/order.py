@@ -31,6 +31,7 @@ STAMPED: dict[str, int | None] = {
     "bench_msgs/msg/CylinderState": None,     # one topic per cylinder
     "bench_msgs/msg/DaqCrankChannels": None,
     "bench_msgs/msg/DaqTimeChannels": None,
+    "bench_msgs/msg/PlantAvailabilityCycle": None,
     "bench_msgs/msg/PumpState": None,
     "bench_msgs/msg/ShaftState": None,
 }

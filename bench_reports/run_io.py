@@ -4,7 +4,10 @@ Files:
 
 ``summary.json``        the last engine cycle's figures (speed_rpm, load_pct, torque_nm, power_kw, bmep_bar,
                         bsfc_g_per_kwh, boost_bar [absolute intake manifold pressure], tc_speed_rpm, rack_mm,
-                        converged ...), the steady-state and equilibrium details, config hashes, git revision
+                        converged ...), the steady-state and equilibrium details, config hashes, git revision;
+                        ``plant_second_law``: the plant-wide availability balance of the last recorded engine
+                        cycle (``sim_core.second_law.plant_balance``; needs record_cycles >= 2), every term in J
+                        and in % of the injected fuel availability
 ``cycles.csv``          one row per engine cycle (720 deg of engine angle), every cycle of the run
                         (``phase`` = steady | transient); columns are ``sim_core.run.plant.CYCLE_FIELDS`` plus
                         per-cylinder imep, fuel and peak pressures
@@ -105,6 +108,10 @@ def summary_dict(result) -> dict:
     out["scenario_file"] = result.loaded.path
     out["wall_time_s"] = result.wall_s
     out["notes"] = list(result.notes)
+    from sim_core.second_law.plant_balance import balance_of_plant_records
+
+    balances = balance_of_plant_records(result.plant, result.loaded.engine)
+    out["plant_second_law"] = balances[-1] if balances else None
     return _clean(out)
 
 

@@ -8,13 +8,18 @@ the graph's recorded ``/cylinder_<i>/state`` blocks, decoded with rosbags, no rc
 
 Figures (``transient/``):
 
-* ``fig11_cylinder1_terms.png`` -- per-cycle fuel (injected), work, heat loss, exhaust to ambient and
+* ``fig11_cylinder1_terms.png`` -- per-cycle fuel (injected), work, heat loss, exhaust (leaving the cylinder) and
   irreversibility of cylinder 1, with the engine speed;
 * ``fig12_main_vs_prechamber.png`` -- cylinder 1's burned-fuel availability and irreversibility per chamber;
 * ``fig13_reduced_terms.png`` -- the terms reduced to the injected fuel availability (cylinder 1 and the mean
-  of the cylinders' cycles of the same index), and the transient closure sum dA per cycle of every cylinder
-  against the paper's 0.40 % bound.  (Plant-wide irreversibility and exhaust-to-ambient terms need a plant
-  availability balance, which the bench does not have yet: not drawn.)
+  of the cylinders' cycles of the same index); the plant-wide terms per engine cycle
+  (``sim_core.second_law.plant_balance``: brake work, heat losses, exhaust to ambient after the turbine, the
+  total irreversibility incl. manifolds and T/C, as the paper's Fig. 13 "total irreversibilities incl.
+  manifolds, T/C"); and the transient closure sum dA per cycle of every cylinder against the paper's 0.40 %
+  bound, with the plant-wide closure.
+
+``plant_transient.csv``: one row per engine cycle (``cycle`` = start angle / 720, then every key of the plant
+balance, J and ``*_pct``), written beside ``transient.csv`` when the plant rows are given.
 """
 from __future__ import annotations
 
@@ -75,23 +80,31 @@ def cylinder_record(msg, cylinder: int):
 
 
 def analyse_bag(bag: str | Path):
-    """``(TransientAnalysis, engine speed per engine cycle)`` of a graph bag: every ``/cylinder_<i>/state``
-    block fed in log-time order (block 0 is each cylinder's start state), ``/daq/cycle`` for the speed."""
+    """``(TransientAnalysis, engine speed per engine cycle, plant rows)`` of a graph bag: every
+    ``/cylinder_<i>/state`` block fed in log-time order (block 0 is each cylinder's start state),
+    ``/daq/cycle`` for the speed, the analyser's ``/analyser/plant_cycle`` for the plant-wide balance per engine
+    cycle (``sim_core.second_law.plant_balance.engine_cycle_rows``)."""
     from rosbags.highlevel import AnyReader
 
     from bench_wire import messages as msg_defs
     from bench_wire import topics
+    from sim_core.second_law.plant_balance import balance_from_terms, engine_cycle_rows
     from sim_core.second_law.transient import TransientAnalysis
 
     index = {t: i for i, t in enumerate(topics.CYLINDERS, 1)}
     out = TransientAnalysis()
     speed: list[tuple[int, float]] = []
+    plant: list[dict] = []
     with AnyReader([Path(bag)], default_typestore=msg_defs.rosbags_typestore()) as reader:
-        conns = [c for c in reader.connections if c.topic in index or c.topic == topics.DAQ_CYCLE]
+        conns = [c for c in reader.connections
+                 if c.topic in index or c.topic in (topics.DAQ_CYCLE, topics.ANALYSER_PLANT_CYCLE)]
         for conn, _, raw in reader.messages(connections=conns):
             msg = reader.deserialize(raw, conn.msgtype)
             if conn.topic == topics.DAQ_CYCLE:
                 speed.append((int(msg.cycle), float(msg.speed_rpm)))
+                continue
+            if conn.topic == topics.ANALYSER_PLANT_CYCLE:
+                plant.append(balance_from_terms(msg.start_deg, msg.end_deg, dict(zip(msg.names, msg.values_j))))
                 continue
             cyl = index[conn.topic]
             rec = cylinder_record(msg, cyl)
@@ -99,7 +112,7 @@ def analyse_bag(bag: str | Path):
                 out.start(cyl, rec)
             else:
                 out.feed(cyl, rec)
-    return out, speed
+    return out, speed, engine_cycle_rows(plant)
 
 
 # ------------------------------------------------------------------------------------------ figures
@@ -108,8 +121,16 @@ def _series(rows, cylinder, key):
     return np.array([r["cycle"] for r in sel]), np.array([r[key] for r in sel], dtype=float)
 
 
-def plot_transient(rows: list[dict], out_dir: str | Path, speed: list | None = None, title: str = "") -> list[Path]:
-    """The Figs. 11-13-like PNGs of the per-cycle rows (``speed``: (engine cycle, rpm) pairs, optional)."""
+PLANT_SERIES = (("brake_work_pct", "brake work"), ("heat_loss_pct", "heat loss, cylinder walls"),
+                ("exhaust_to_ambient_pct", "exhaust to ambient (after the turbine)"),
+                ("cylinder_irreversibility_pct", "irreversibility, cylinders"),
+                ("plant_irreversibility_pct", "total irreversibility incl. manifolds, T/C"))
+
+
+def plot_transient(rows: list[dict], out_dir: str | Path, speed: list | None = None, title: str = "",
+                   plant_rows: list[dict] | None = None) -> list[Path]:
+    """The Figs. 11-13-like PNGs of the per-cycle rows (``speed``: (engine cycle, rpm) pairs, optional;
+    ``plant_rows``: the plant-wide balance per engine cycle, optional)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -131,7 +152,7 @@ def plot_transient(rows: list[dict], out_dir: str | Path, speed: list | None = N
 
     fig, ax = plt.subplots(figsize=(10, 6))
     for key, label in (("fuel_availability_injected_j", "fuel (injected)"), ("work_j", "work"),
-                       ("heat_loss_j", "heat loss"), ("exhaust_to_ambient_j", "exhaust to ambient"),
+                       ("heat_loss_j", "heat loss"), ("exhaust_j", "exhaust (leaving the cylinder)"),
                        ("irreversibility_j", "irreversibility")):
         x, y = _series(rows, cyl, key)
         ax.plot(x, y / 1e3, "o-", ms=3, label=label)
@@ -166,10 +187,21 @@ def plot_transient(rows: list[dict], out_dir: str | Path, speed: list | None = N
     fig.savefig(paths[-1], dpi=110)
     plt.close(fig)
 
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 8), sharex=True)
+    plant_rows = plant_rows or []
+    if plant_rows:
+        fig, (a1, a3, a2) = plt.subplots(3, 1, figsize=(10, 11), sharex=True)
+        pc = [r["cycle"] for r in plant_rows]
+        for key, label in PLANT_SERIES:
+            a3.plot(pc, [r[key] for r in plant_rows], "s-", ms=3, label=label)
+        a3.set_ylabel("Plant, % of the injected fuel availability")
+        a3.grid(True, alpha=0.3)
+        a3.legend(fontsize=7, ncol=2)
+        a3.set_title("plant-wide balance per engine cycle", fontsize=9)
+    else:
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 8), sharex=True)
     cycles = sorted({r["cycle"] for r in rows})
     for key, label in (("work_pct", "work"), ("heat_loss_pct", "heat loss"),
-                       ("exhaust_to_ambient_pct", "exhaust to ambient"), ("irreversibility_pct", "irreversibility"),
+                       ("exhaust_pct", "exhaust (leaving the cylinder)"), ("irreversibility_pct", "irreversibility"),
                        ("pre_irreversibility_pct", "prechamber irreversibility")):
         x, y = _series(rows, cyl, key)
         line, = a1.plot(x, y, "o-", ms=3, label=f"{label} (cyl {cyl})")
@@ -181,6 +213,9 @@ def plot_transient(rows: list[dict], out_dir: str | Path, speed: list | None = N
     for c in sorted({r["cylinder"] for r in rows}):
         x, y = _series(rows, c, "cycle_closure_pct")
         a2.plot(x, y, "o-", ms=3, label=f"cyl {c}")
+    if plant_rows:
+        a2.plot([r["cycle"] for r in plant_rows], [r["closure_pct"] for r in plant_rows], "ks-", ms=4,
+                label="plant-wide closure")
     for b in (-CLOSURE_BOUND_PCT, CLOSURE_BOUND_PCT):
         a2.axhline(b, color="r", lw=0.8, ls="--")
     a2.set_ylabel("Closure sum dA per cycle (% of fuel)")
@@ -196,13 +231,16 @@ def plot_transient(rows: list[dict], out_dir: str | Path, speed: list | None = N
 
 
 def write_transient(out_dir: str | Path, rows: list[dict], speed: list | None = None, title: str = "",
-                    figures: bool = True) -> list[Path]:
-    """``out_dir/transient.csv`` and (``figures``) ``out_dir/transient/*.png``."""
+                    figures: bool = True, plant_rows: list[dict] | None = None) -> list[Path]:
+    """``out_dir/transient.csv``, with ``plant_rows`` ``out_dir/plant_transient.csv``, and (``figures``)
+    ``out_dir/transient/*.png``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = [write_transient_csv(out / "transient.csv", rows)]
+    if plant_rows is not None:
+        paths.append(write_transient_csv(out / "plant_transient.csv", plant_rows))
     if figures:
-        paths += plot_transient(rows, out / "transient", speed, title)
+        paths += plot_transient(rows, out / "transient", speed, title, plant_rows)
     return paths
 
 

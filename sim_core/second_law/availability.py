@@ -46,7 +46,7 @@ __all__ = [
 
 # percentage keys reduced to the injected fuel availability; each also exists as <key>_burned
 SUMMARY_PCT_KEYS = ("work_pct", "heat_loss_pct", "irreversibility_pct", "throat_flow_availability_pct",
-                    "throat_flow_availability_gross_pct", "exhaust_to_ambient_pct", "intake_flow_availability_pct",
+                    "throat_flow_availability_gross_pct", "exhaust_pct", "intake_flow_availability_pct",
                     "cycle_closure_pct", "irreversibility_entropy_route_pct", "main_irreversibility_pct",
                     "pre_irreversibility_pct", "main_heat_loss_pct", "pre_heat_loss_pct",
                     "main_fuel_availability_pct", "pre_fuel_availability_pct",
@@ -98,7 +98,7 @@ def cycle_summary(terms: CylinderTerms, a_fch: float | None = None) -> dict[str,
         "pre_irreversibility_j": i_p,
         "throat_flow_availability_j": float(terms.throat_flow.sum()),
         "throat_flow_availability_gross_j": float(np.abs(terms.throat_flow).sum()),
-        "exhaust_to_ambient_j": float(terms.exhaust_flow.sum()),
+        "exhaust_j": float(terms.exhaust_flow.sum()),
         "intake_flow_availability_j": float(terms.intake_flow.sum()),
         "cycle_closure_j": float(cv_rate.sum()),
         "irreversibility_entropy_route_j": float(terms.total("irreversibility_entropy").sum()),

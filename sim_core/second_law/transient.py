@@ -4,7 +4,7 @@
 Each cylinder's per-degree records are fed, in order, to an ``AvailabilityAnalyser`` (Eqs. 7-20, see
 ``sim_core.second_law.availability``); every complete cycle (phi 0 -> 720 of that cylinder) gives one row: the
 cycle sums of ``cycle_summary`` -- fuel availability (injected, burned; main and prechamber), work, heat loss
-(main, prechamber), exhaust to ambient, throat flow, irreversibility (main, prechamber; balance and entropy
+(main, prechamber), exhaust (leaving the cylinder), throat flow, irreversibility (main, prechamber; balance and entropy
 routes), the cycle closure sum dA -- and the same reduced to the injected fuel availability (``*_pct``).
 In a transient sum dA over a cycle is not zero (the cylinder's stored availability changes from one cycle to
 the next); the paper bounds it by 0.40 % of the fuel availability.

@@ -101,7 +101,7 @@ def test_run_with_analyse_writes_a_second_law_table_that_balances(analysed_run):
         assert c["main_irreversibility_share_pct"] + c["prechamber_irreversibility_share_pct"] == pytest.approx(100)
         # availability in (fuel burned, intake) = out (work, heat, exhaust) + destroyed + stored change
         inflow = c["fuel_availability_burned_j"] + c["intake_flow_availability_j"]
-        outflow = c["work_j"] + c["heat_loss_j"] + c["irreversibility_j"] + c["exhaust_to_ambient_j"]
+        outflow = c["work_j"] + c["heat_loss_j"] + c["irreversibility_j"] + c["exhaust_j"]
         assert abs(inflow - outflow) < 2e-4 * c["fuel_availability_burned_j"], name
         assert abs(c["cycle_closure_pct"]) < 0.05 and c["irreversibility_j"] > 0 and c["heat_loss_j"] > 0
         assert c["work_pct"] == pytest.approx(100 * c["work_j"] / c["fuel_availability_injected_j"])

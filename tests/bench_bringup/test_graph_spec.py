@@ -27,8 +27,10 @@ def test_the_physics_follow_the_jacobi_schedule_of_docs_components():
 def test_subscriber_counts_are_derived_from_who_subscribes():
     nodes = graph.bench_graph(record=True)
     c = _counts(nodes)
-    # shaft: pump, turbocharger, 6 cylinders, daq, recorder
-    assert c[topics.SHAFT] == 10
+    # shaft: pump, turbocharger, 6 cylinders, analyser (plant balance), daq, recorder
+    assert c[topics.SHAFT] == 11
+    # air path: 6 cylinders, analyser, daq, recorder
+    assert c[topics.AIRPATH] == 9
     # a cylinder's state: dyno, turbocharger, analyser, daq, recorder
     assert all(c[t] == 5 for t in topics.CYLINDERS)
     # /clock: 8 followers, the recorder twice (raw + its sim-time clock)
@@ -37,7 +39,7 @@ def test_subscriber_counts_are_derived_from_who_subscribes():
     assert c[topics.STATUS] == 10
     assert c[topics.ANALYSER_RATES] == 1 and c[topics.DAQ_CYCLE] == 1
     without = _counts(graph.bench_graph(record=False))
-    assert without[topics.SHAFT] == 9 and without[topics.ANALYSER_RATES] == 0 and without[topics.CLOCK] == 8
+    assert without[topics.SHAFT] == 10 and without[topics.ANALYSER_RATES] == 0 and without[topics.CLOCK] == 8
 
 
 def test_node_parameters_carry_the_gate_the_snapshot_and_the_run_length(tmp_path):
@@ -46,12 +48,14 @@ def test_node_parameters_carry_the_gate_the_snapshot_and_the_run_length(tmp_path
     snap = tmp_path / "snapshot.pkl"
     dyno = launcher.node_parameters(by["dyno"], nodes, snap, 42)
     assert dyno["snapshot"] == str(snap) and dyno["stop_after_blocks"] == 42
-    assert dyno["expected_subscribers"] == [f"{topics.SHAFT}=10", f"{topics.BRAKE}=2", f"{topics.CLOCK}=10",
+    assert dyno["expected_subscribers"] == [f"{topics.SHAFT}=11", f"{topics.BRAKE}=3", f"{topics.CLOCK}=10",
                                            f"{topics.STATUS}=10"]
     daq = launcher.node_parameters(by["daq"], nodes, snap, 42)
     assert daq["snapshot"] == str(snap) and "stop_after_blocks" not in daq
     analyser = launcher.node_parameters(by["analyser"], nodes, snap, 42, external={topics.ANALYSER_RATES: 2})
-    assert analyser["expected_subscribers"] == [f"{topics.ANALYSER_RATES}=3", f"{topics.ANALYSER_CYCLE}=1"]
+    assert analyser["expected_subscribers"] == [f"{topics.ANALYSER_RATES}=3", f"{topics.ANALYSER_CYCLE}=1",
+                                                f"{topics.ANALYSER_PLANT_CYCLE}=1"]
+    assert analyser["snapshot"] == str(snap)
     assert "expected_subscribers" not in launcher.node_parameters(by["bench_console"], nodes, snap, 42)
 
 
@@ -67,7 +71,8 @@ def test_the_recorder_records_every_topic_once_and_the_observers_outputs():
     rec = graph.recorded_topics(nodes)
     assert len(rec) == len(set(rec))
     assert set(rec) == {*graph.PHYSICAL, topics.CLOCK, topics.STATUS, topics.DIAGNOSTICS, topics.DAQ_CRANK,
-                        topics.DAQ_TIME, topics.DAQ_CYCLE, topics.ANALYSER_RATES, topics.ANALYSER_CYCLE}
+                        topics.DAQ_TIME, topics.DAQ_CYCLE, topics.ANALYSER_RATES, topics.ANALYSER_CYCLE,
+                        topics.ANALYSER_PLANT_CYCLE}
     args = launcher.recorder_arguments(nodes, launcher.Recording(Path("/b"), {"a": 1, "b": 2}))
     assert args[:4] == ["--out", "/b", "--use-sim-time", "--topics"]
     assert args[-4:] == ["--meta", "a=1", "--meta", "b=2"]

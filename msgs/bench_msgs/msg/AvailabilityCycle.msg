@@ -13,6 +13,6 @@ float64 irreversibility_pct     # irreversibilities, % of injected fuel availabi
 float64 main_irreversibility_share_pct  # main chamber share of the irreversibilities [%]
 float64 prechamber_heat_loss_share_pct  # prechamber share of the heat-loss availability [%]
 float64 throat_flow_availability_pct  # cumulative prechamber <-> main flow availability, % of injected fuel availability
-float64 exhaust_to_ambient_pct  # exhaust gas flow availability relative to ambient, % of injected fuel availability
+float64 exhaust_pct  # flow availability leaving the cylinder through the exhaust valves (net of back-flow), % of injected fuel availability
 float64 cycle_closure_pct        # sum of dA over the cycle, % of fuel availability
 float64 entropy_route_mismatch_pct  # balance-residual vs T0*S_gen irreversibility mismatch, % of cumulative irreversibility

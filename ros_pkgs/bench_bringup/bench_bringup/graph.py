@@ -45,11 +45,13 @@ def physics_nodes() -> list[NodeSpec]:
 
 
 def observer_nodes(daq_parameters: dict | None = None) -> list[NodeSpec]:
-    """analyser (second law from the cylinder states) and daq (measured channels, cycle summary; its driver and
+    """analyser (second law from the cylinder states; the plant-wide balance also from the air path, shaft and
+    brake states) and daq (measured channels, cycle summary; its driver and
     file in ``daq_parameters``, docs/daq.md)."""
     return [
-        NodeSpec("analyser", "analyser", "observer", publishes=(topics.ANALYSER_RATES, topics.ANALYSER_CYCLE),
-                 subscribes=topics.CYLINDERS),
+        NodeSpec("analyser", "analyser", "observer",
+                 publishes=(topics.ANALYSER_RATES, topics.ANALYSER_CYCLE, topics.ANALYSER_PLANT_CYCLE),
+                 subscribes=(*topics.CYLINDERS, topics.SHAFT, topics.BRAKE, topics.AIRPATH)),
         NodeSpec("daq", "daq", "observer", parameters=dict(daq_parameters or {}),
                  publishes=(topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE), subscribes=PHYSICAL),
     ]
@@ -57,6 +59,7 @@ def observer_nodes(daq_parameters: dict | None = None) -> list[NodeSpec]:
 
 # what a lab keeps: the measured channels, the cycle summaries, the status, the analyser's cycles
 LAB_TOPICS = (topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE, topics.STATUS, topics.ANALYSER_CYCLE,
+              topics.ANALYSER_PLANT_CYCLE,
               topics.DIAGNOSTICS, topics.CLOCK)
 PROFILES = ("full", "lab")
 

@@ -58,11 +58,11 @@ def node_ros_args(name: str, params: dict) -> list[str]:
 def node_parameters(node: NodeSpec, nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int,
                     external: dict[str, int] | None = None) -> dict:
     """The ROS parameters of ``node`` in this run: its own, the start gate (subscriber counts of the spec plus
-    ``external`` subscribers, e.g. a test's observer) and, for physics and the daq, the snapshot."""
+    ``external`` subscribers, e.g. a test's observer) and, for physics, the daq and the analyser, the snapshot."""
     params = dict(node.parameters)
     if node.role == "physics":
         params.update(snapshot=str(snapshot_path), stop_after_blocks=n_blocks)
-    elif node.executable == "daq":
+    elif node.executable in ("daq", "analyser"):
         params.update(snapshot=str(snapshot_path))
     if node.role in ("physics", "observer"):   # the nodes with a start gate
         counts = graph.subscriber_counts(nodes)

@@ -1,5 +1,6 @@
 """Read a recorded bench bag back (with rosbags, independent of our writer) and print what an engineer
-looks at after a test: the cycle-by-cycle summary (/daq/cycle) and the second-law table (/analyser/cycle).
+looks at after a test: the cycle-by-cycle summary (/daq/cycle), the second-law table (/analyser/cycle) and the
+plant-wide availability balance of the last engine cycle (/analyser/plant_cycle).
 """
 from __future__ import annotations
 
@@ -17,8 +18,14 @@ CYCLE_COLUMNS = (("cycle", "cycle", "{:5d}"), ("speed_rpm", "rpm", "{:7.1f}"), (
                  ("tc_speed_rpm", "T/C rpm", "{:7.0f}"), ("rack_mm", "rack", "{:6.3f}"),
                  ("load_pct", "load%", "{:5.1f}"))
 SECOND_LAW = ("work_pct", "heat_loss_pct", "irreversibility_pct", "main_irreversibility_share_pct",
-              "prechamber_heat_loss_share_pct", "throat_flow_availability_pct", "exhaust_to_ambient_pct",
+              "prechamber_heat_loss_share_pct", "throat_flow_availability_pct", "exhaust_pct",
               "cycle_closure_pct", "entropy_route_mismatch_pct")
+
+PLANT = ("brake_work_pct", "friction_pct", "heat_loss_pct", "exhaust_manifold_heat_loss_pct", "aftercooler_heat_pct",
+         "exhaust_to_ambient_pct", "exhaust_fuel_chemical_pct", "plant_irreversibility_pct",
+         "cylinder_irreversibility_pct", "intake_manifold_irreversibility_pct", "exhaust_manifold_irreversibility_pct",
+         "compressor_irreversibility_pct", "aftercooler_irreversibility_pct", "turbine_irreversibility_pct",
+         "turbocharger_friction_pct", "stored_change_pct", "closure_pct")
 
 
 def read_topics(bag: Path, wanted: list[str]) -> dict[str, list]:
@@ -34,7 +41,7 @@ def read_topics(bag: Path, wanted: list[str]) -> dict[str, list]:
 
 
 def print_report(bag: Path, file=sys.stdout) -> dict:
-    data = read_topics(bag, [topics.DAQ_CYCLE, topics.ANALYSER_CYCLE])
+    data = read_topics(bag, [topics.DAQ_CYCLE, topics.ANALYSER_CYCLE, topics.ANALYSER_PLANT_CYCLE])
     cycles = data.get(topics.DAQ_CYCLE, [])
     print(f"\nCycle-by-cycle summary ({len(cycles)} engine cycles, from {topics.DAQ_CYCLE} in {bag})", file=file)
     print("  ".join(f"{h:>7s}" for _, h, _ in CYCLE_COLUMNS), file=file)
@@ -53,6 +60,16 @@ def print_report(bag: Path, file=sys.stdout) -> dict:
         mean = sum(vals) / len(vals) if vals else math.nan
         table[key] = mean
         print(f"{key:34s}" + "".join(f"{v:7.2f}" for v in vals) + f"{mean:8.2f}", file=file)
+    plant = None
+    if data.get(topics.ANALYSER_PLANT_CYCLE):
+        from sim_core.second_law.plant_balance import balance_from_terms
+
+        m = data[topics.ANALYSER_PLANT_CYCLE][-1]
+        plant = balance_from_terms(m.start_deg, m.end_deg, dict(zip(m.names, m.values_j)))
+        print(f"\nPlant-wide availability balance, engine cycle {m.start_deg:.0f}-{m.end_deg:.0f} deg "
+              f"(% of injected fuel availability; from {topics.ANALYSER_PLANT_CYCLE})", file=file)
+        for key in PLANT:
+            print(f"{key:40s}{plant[key]:9.3f}", file=file)
     rows = [{"cycle": c.cycle, **{key: getattr(c, key) for key, _, _ in CYCLE_COLUMNS[1:]},
              "fuel_mg": list(c.fuel_mg), "pmax_main_bar": list(c.pmax_main_bar)} for c in cycles]
-    return {"cycles": len(cycles), "second_law": table, "rows": rows}
+    return {"cycles": len(cycles), "second_law": table, "plant_second_law": plant, "rows": rows}

@@ -1,23 +1,39 @@
 """Node ``analyser``: second-law analysis (sim_core.second_law.availability) of every cylinder and chamber.
 
-Subscribes only to the cylinder state topics, so it runs identically live, on a replayed bag or on
-another machine. Publishes per block the availability rate terms of each cylinder (J/deg) on
-/analyser/rates and, when a cylinder completes a cycle, its cumulative terms on /analyser/cycle.
-Not part of the lock-step: it keeps up through the reliable keep-all QoS of the cylinder topics.
+Subscribes only to state topics (the cylinders, /airpath/state, /shaft/state, /brake/state), so it runs
+identically live, on a replayed bag or on another machine. Publishes per block the availability rate terms of
+each cylinder (J/deg) on /analyser/rates, when a cylinder completes a cycle its cumulative terms on
+/analyser/cycle, and per engine cycle the plant-wide balance (sim_core.second_law.plant_balance: manifolds,
+compressor, aftercooler, turbine, T/C, shaft) on /analyser/plant_cycle. The plant balance's constants
+(ambient, volumes, inertias) come from the run's initial state (parameter ``snapshot``), else from
+``engine_file``. Not part of the lock-step: it keeps up through the reliable keep-all QoS of the state topics.
 """
 from __future__ import annotations
 
 import dataclasses
 
 import numpy as np
-from bench_msgs.msg import AvailabilityCycle, AvailabilityRates, AvailabilityTerms, CylinderState
+from bench_msgs.msg import (
+    AirPathState,
+    AvailabilityCycle,
+    AvailabilityRates,
+    AvailabilityTerms,
+    BrakeState,
+    CylinderState,
+    PlantAvailabilityCycle,
+    ShaftState,
+)
 
+from bench_nodes import parameters
 from bench_nodes.observer import ObserverNode, run_observer
 from bench_wire import convert, topics
 from bench_wire.codec import RecordCodec
 from bench_wire.header import read_header
-from sim_core.records import CylinderOutput
+from sim_core.records import AirPathOutput, CylinderOutput, ShaftOutput
+from sim_core.run import snapshot as snapshots
+from sim_core.run.engine_config import DEFAULT_ENGINE_FILE, EngineConfig
 from sim_core.second_law.availability import AvailabilityAnalyser
+from sim_core.second_law.plant_balance import BlockParts, PlantBalance, PlantBalanceParams
 
 TERM_FIELDS = ("work", "heat", "fuel", "control_volume", "irreversibility", "irreversibility_entropy")
 
@@ -59,9 +75,21 @@ def cycle_msg(result, stamp) -> AvailabilityCycle:
                             cylinder_total=total)
     for key in ("fuel_availability_injected_j", "fuel_availability_burned_j", "work_pct", "heat_loss_pct",
                 "irreversibility_pct", "main_irreversibility_share_pct", "prechamber_heat_loss_share_pct",
-                "throat_flow_availability_pct", "exhaust_to_ambient_pct", "cycle_closure_pct",
+                "throat_flow_availability_pct", "exhaust_pct", "cycle_closure_pct",
                 "entropy_route_mismatch_pct"):
         setattr(msg, key, float(s[key]))
+    return msg
+
+
+def plant_cycle_msg(bal: dict) -> PlantAvailabilityCycle:
+    """PlantAvailabilityCycle from a plant balance dict (``PlantBalance.feed``): every ``*_j`` term by name."""
+    names = [k[:-2] for k in bal if k.endswith("_j")]
+    msg = PlantAvailabilityCycle(stamp=convert.time_msg(bal["end_time_s"]), start_deg=float(bal["start_deg"]),
+                                 end_deg=float(bal["end_deg"]), names=names,
+                                 values_j=[float(bal[n + "_j"]) for n in names])
+    for key in ("fuel_availability_injected_j", "brake_work_pct", "exhaust_to_ambient_pct",
+                "plant_irreversibility_pct", "closure_pct"):
+        setattr(msg, key, float(bal[key]))
     return msg
 
 
@@ -70,18 +98,38 @@ class AnalyserNode(ObserverNode):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("analyser", **kwargs)
+        parameters.declare(self, "snapshot", "", "the run's initial state, whose engine configuration gives the "
+                           "plant balance's constants; per run", read_only=True)
+        parameters.declare(self, "engine_file", str(DEFAULT_ENGINE_FILE), "engine configuration used without a "
+                           "snapshot (a replayed run); per run", read_only=True)
         self.analysers = {i: AvailabilityAnalyser() for i in range(1, 7)}
+        self.plant = PlantBalance(PlantBalanceParams.from_engine(self._engine()))
         self.rates_pub = self.gated_publisher(AvailabilityRates, topics.ANALYSER_RATES)
         self.cycle_pub = self.gated_publisher(AvailabilityCycle, topics.ANALYSER_CYCLE)
+        self.plant_pub = self.gated_publisher(PlantAvailabilityCycle, topics.ANALYSER_PLANT_CYCLE)
         self.codec = RecordCodec(CylinderOutput, CylinderState)
+        self.shaft_codec = RecordCodec(ShaftOutput, ShaftState, BrakeState)
+        self.air_codec = RecordCodec(AirPathOutput, AirPathState)
+        self.blocks: dict[int, dict] = {}      # block index -> parts received (cylinder records and rates, raw)
         for i, topic in enumerate(topics.CYLINDERS, 1):
             self.subscribe_raw(CylinderState, topic, lambda raw, i=i: self.on_block(i, raw))
+        for topic, cls in ((topics.SHAFT, ShaftState), (topics.BRAKE, BrakeState), (topics.AIRPATH, AirPathState)):
+            self.subscribe_raw(cls, topic, lambda raw, t=topic: self._part(read_header(raw).block_index, t, raw))
+
+    def _engine(self) -> EngineConfig:
+        path = self.get_parameter("snapshot").value
+        if path:
+            engine = snapshots.load(path).engine
+            if engine is not None:
+                return engine
+        return EngineConfig.load(self.get_parameter("engine_file").value)
 
     def on_block(self, index: int, raw: bytes) -> None:
         record = self.codec.decode(raw)
         header = read_header(raw)
         if header.block_index == 0:
             self.analysers[index].reset(record)
+            self._part(0, index, (record, None))
             return
         rates, cycles = self.analysers[index].feed(record)
         stamp = convert.time_msg(header.stamp_s)
@@ -93,6 +141,29 @@ class AnalyserNode(ObserverNode):
             self.rates_pub.publish(out)
         for result in cycles:
             self.cycle_pub.publish(cycle_msg(result, stamp))
+        self._part(header.block_index, index, (record, rates))
+
+    def _part(self, block_index: int, key, value) -> None:
+        """Collect one block's parts (6 cylinders with their rates, shaft, brake, air path); feed the plant
+        balance in block order as blocks complete (block 0: the start states)."""
+        parts = self.blocks.setdefault(block_index, {})
+        parts[key] = value
+        while True:
+            nxt = self._next_block
+            parts = self.blocks.get(nxt)
+            if parts is None or len(parts) < 9:
+                return
+            del self.blocks[nxt]
+            self._next_block = nxt + 1
+            block = BlockParts([parts[i][0] for i in range(1, 7)], self.air_codec.decode(parts[topics.AIRPATH]),
+                           self.shaft_codec.decode(parts[topics.SHAFT], parts[topics.BRAKE]))
+            if nxt == 0:
+                self.plant.start(block)
+                continue
+            for bal in self.plant.feed(block, [parts[i][1] for i in range(1, 7)]):
+                self.plant_pub.publish(plant_cycle_msg(bal))
+
+    _next_block = 0
 
 
 def main(argv: list[str] | None = None) -> int:

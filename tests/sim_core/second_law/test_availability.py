@@ -496,8 +496,8 @@ def test_analyser_without_initial_state_and_with_a_gap():
 
 REQUIRED_KEYS = ("work_pct", "heat_loss_pct", "irreversibility_pct", "main_irreversibility_share_pct",
                  "prechamber_irreversibility_share_pct", "prechamber_heat_loss_share_pct",
-                 "throat_flow_availability_pct", "exhaust_to_ambient_pct", "cycle_closure_pct",
-                 "entropy_route_mismatch_pct", "work_j", "heat_loss_j", "irreversibility_j", "exhaust_to_ambient_j",
+                 "throat_flow_availability_pct", "exhaust_pct", "cycle_closure_pct",
+                 "entropy_route_mismatch_pct", "work_j", "heat_loss_j", "irreversibility_j", "exhaust_j",
                  "throat_flow_availability_j", "cycle_closure_j", "work_pct_burned", "irreversibility_pct_burned")
 
 
@@ -587,7 +587,7 @@ def test_real_cylinder_records_pass_the_second_law_checks(real_run):
     assert 10.0 < s["work_pct"] < 60.0
     assert 5.0 < s["heat_loss_pct"] < 40.0
     assert 5.0 < s["irreversibility_pct"] < 45.0
-    assert 0.0 < s["exhaust_to_ambient_pct"] < 50.0
+    assert 0.0 < s["exhaust_pct"] < 50.0
     assert s["main_irreversibility_share_pct"] + s["prechamber_irreversibility_share_pct"] == pytest.approx(100.0)
     # the raw routes differ by the reference terms (combustion > 0 here, mixing < 0), the rest is E = 0
     assert s["reference_combustion_j"] > 0.0 and s["reference_mixing_j"] < 0.0
@@ -595,7 +595,7 @@ def test_real_cylinder_records_pass_the_second_law_checks(real_run):
     assert s["entropy_route_mismatch_pct"] < 1e-3
     # energy bookkeeping of the whole cycle: fuel in = work + heat loss + exhaust - intake + I + dA
     lhs = s["fuel_availability_burned_j"] + s["intake_flow_availability_j"]
-    rhs = s["work_j"] + s["heat_loss_j"] + s["exhaust_to_ambient_j"] + s["irreversibility_j"] + s["cycle_closure_j"]
+    rhs = s["work_j"] + s["heat_loss_j"] + s["exhaust_j"] + s["irreversibility_j"] + s["cycle_closure_j"]
     assert lhs == pytest.approx(rhs, rel=1e-9)
 
 

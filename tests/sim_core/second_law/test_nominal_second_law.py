@@ -64,10 +64,10 @@ def test_nominal_balance_checks(engine_mean):
 def test_documented_misses_and_other_figures_at_the_nominal_point(engine_mean):
     """docs/validation.md's misses and 'also' figures, nothing fitted to them, each asserted at the documented
     model value (with the band stated) so a change that moves them is seen: throat flow availability net 2.2 %
-    (gross 13.0; paper 26 +- 4, missed), exhaust to ambient 17.5 %, non-combustion irreversibility ~9 % of I,
+    (gross 13.0; paper 26 +- 4, missed), exhaust (leaving the cylinders) 17.5 %, non-combustion irreversibility ~9 % of I,
     the first minimum of the availability rate after TDC at 211 degCA (paper 280, missed)."""
     assert engine_mean["throat_flow_availability_pct"] == pytest.approx(2.2, abs=0.5)
     assert engine_mean["throat_flow_availability_gross_pct"] == pytest.approx(13.0, abs=1.0)
     assert engine_mean["throat_flow_availability_pct"] < 26.0 - 4.0          # the documented miss
-    assert engine_mean["exhaust_to_ambient_pct"] == pytest.approx(17.5, abs=0.5)
+    assert engine_mean["exhaust_pct"] == pytest.approx(17.5, abs=0.5)
     assert engine_mean["non_combustion_irreversibility_share_pct"] == pytest.approx(9.0, abs=1.0)
