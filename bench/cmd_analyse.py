@@ -106,8 +106,9 @@ PLANT_ROWS = (("fuel_availability_injected_pct", "fuel (injected)"), ("brake_wor
               ("stored_change_pct", "stored change"), ("closure_pct", "closure"))
 
 
-def print_plant(plant: dict, file=sys.stdout) -> None:
+def print_plant(plant: dict, file=None) -> None:
     """The plant-wide balance table (% of the injected fuel availability of the engine cycle)."""
+    file = file or sys.stdout
     fuel = plant["fuel_availability_injected_j"]
     print(f"Plant-wide availability balance, engine cycle {plant['start_deg']:.0f}-{plant['end_deg']:.0f} deg "
           f"(% of the injected fuel availability, {fuel / 1e3:.2f} kJ)", file=file)

@@ -5,7 +5,8 @@
   temperature sub-diagrams of both chambers that explain them (x: crank angle, 180 = firing TDC);
 * ``trends.png`` -- the headline figures against the first swept key (one line per value of the others):
   prechamber share of the irreversibilities, total irreversibility and prechamber share of the burned fuel,
-  bsfc, main and prechamber peak pressures;
+  bsfc, main and prechamber peak pressures, and from the plant-wide balance (summary.json
+  ``plant_second_law``) the plant's total irreversibility incl. manifolds and T/C and the exhaust to ambient;
 * ``map.png`` -- like Fig. 2: bsfc, boost, T/C speed and irreversibility over engine speed x bmep.
 
 Failed points are left out of every figure (they are listed in study.csv).
@@ -68,12 +69,20 @@ _TRENDS = (("prechamber_irreversibility_share_pct", "Prechamber share of irrever
            ("irreversibility_pct", "Irreversibility (% of fuel availability)"),
            ("prechamber_fuel_share_pct", "Fuel burned in the prechamber (% of burned)"),
            ("bsfc_g_per_kwh", "bsfc (g/kWh)"), ("pmax_main_bar", "Peak pressure, main (bar)"),
-           ("pmax_pre_bar", "Peak pressure, prechamber (bar)"))
+           ("pmax_pre_bar", "Peak pressure, prechamber (bar)"),
+           ("plant_second_law.plant_irreversibility_pct", "Plant irreversibility incl. manifolds, T/C (% of fuel)"),
+           ("plant_second_law.exhaust_to_ambient_pct", "Exhaust to ambient after the turbine (% of fuel)"))
 
 
 def _value(r, key):
+    """A headline figure, a summary.json key, or ``plant_second_law.<key>`` of the plant-wide balance."""
     h = headline(r)
-    v = h[key] if key in h else r.summary.get(key)
+    if key in h:
+        v = h[key]
+    elif key.startswith("plant_second_law."):
+        v = (r.summary.get("plant_second_law") or {}).get(key.split(".", 1)[1])
+    else:
+        v = r.summary.get(key)
     return np.nan if v is None else float(v)
 
 
@@ -86,7 +95,7 @@ def plot_trends(outcome, path: Path) -> Path | None:
     groups: dict[tuple, list] = {}
     for p, r in pts:
         groups.setdefault(tuple(p.values[k] for k in others), []).append((p, r))
-    fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
+    fig, axes = plt.subplots(2, 4, figsize=(18, 7.5))
     for (key, label), ax in zip(_TRENDS, axes.flat):
         for g, members in groups.items():
             members = sorted(members, key=lambda m: m[0].values[x_key])

@@ -49,7 +49,7 @@ from sim_core.airpath.turbine import isentropic_drop
 from sim_core.properties.thermo import mix_cp, mix_h, mix_r, mix_s, temperature_from_h
 from sim_core.records import N_CYLINDERS
 from sim_core.second_law.availability import AvailabilityAnalyser
-from sim_core.second_law.terms import DeadState, chamber_availability, fuel_chemical_availability, stream_dead_gibbs
+from sim_core.second_law.terms import DeadState, fuel_chemical_availability, state_functions, stream_dead_gibbs
 
 DEG = math.pi / 180.0
 # dry air by mass as the air path takes it in (sim_core.airpath.turbocharger.AIR_Y)
@@ -65,7 +65,8 @@ STORED_TERMS = ("cylinder_stored_change", "intake_manifold_stored_change", "exha
                 "turbocharger_kinetic_change", "shaft_kinetic_change", "fuel_stored_change", "in_flight_change")
 OTHER_TERMS = ("fuel_availability_burned", "indicated_work", "exhaust", "intake_flow_availability",
                "compressor_work", "turbine_work", "dyno_hold_work", "compressor_irreversibility_balance",
-               "aftercooler_irreversibility_balance", "turbine_irreversibility_balance")
+               "aftercooler_irreversibility_balance", "turbine_irreversibility_balance",
+               "intake_manifold_energy_residual", "exhaust_manifold_energy_residual")
 PCT_TERMS = LOSS_TERMS + IRREVERSIBILITY_TERMS + STORED_TERMS + OTHER_TERMS + (
     "plant_irreversibility", "stored_change", "closure")
 
@@ -101,7 +102,7 @@ class PlantBalanceParams:
 @njit(cache=True)
 def _airpath_terms(dts, te0, pe0, ye0, o_t2, o_tac, o_pr, o_mc, pi0, o_mt, o_etat, p0, t0, y_air, tw, hae, out):
     """Per degree: out[:, k] = W_c, B_2, I_c, Q_ac, B_ac, I_ac, W_t, B_t,in (thermal part, without G0),
-    B_amb (same), I_t, q_em, h_e, s_e, h_out, s_out (per-kg stream values for the G0 part done outside)."""
+    B_amb (same), I_t, q_em, dm_t, H into the intake manifold, H out of the exhaust manifold."""
     h0 = mix_h(t0, y_air)
     s0 = mix_s(t0, p0, y_air)
     for j in range(dts.shape[0]):
@@ -137,6 +138,8 @@ def _airpath_terms(dts, te0, pe0, ye0, o_t2, o_tac, o_pr, o_mc, pi0, o_mt, o_eta
         out[j, 9] = t0 * dmt * (sout - se)
         out[j, 10] = hae * (te0[j] - t0) * dt
         out[j, 11] = dmt
+        out[j, 12] = dmc * hac
+        out[j, 13] = dmt * he
 
 
 def _start_rows(prev_last: np.ndarray, cur: np.ndarray) -> np.ndarray:
@@ -172,7 +175,7 @@ class PlantBalance:
                           for c in prev.cylinders}
         # (W, W_i, B_in, B_ex) of the last block fed: zero for a one-row start (initial outputs carry no
         # increments), unknown for a full block (its cycle is then not reported)
-        self._prev_cyl = (0.0, 0.0, 0.0, 0.0) if len(prev.shaft.time_s) == 1 else None
+        self._prev_cyl = (0.0,) * 6 if len(prev.shaft.time_s) == 1 else None
         self._acc = None
         self._begin_if_boundary(prev)
 
@@ -201,7 +204,7 @@ class PlantBalance:
         # --- cylinders (this block's own increments)
         if rates is None:
             rates = [self.analysers[int(c.cylinder)].feed(c)[0] for c in block.cylinders]
-        fuel_inj = burned = work_avail = w_ind = heat = irr = d_a = b_in = b_ex = w_inert = 0.0
+        fuel_inj = burned = work_avail = w_ind = heat = irr = d_a = b_in = b_ex = w_inert = h_in = h_ex = 0.0
         d_fuel_store = 0.0
         for c, r, cp in zip(block.cylinders, rates, prev.cylinders):
             fuel_inj += float(np.sum(c.fuel_injected_kg))
@@ -213,10 +216,12 @@ class PlantBalance:
             d_a += float(r.total("control_volume").sum())
             b_in += float(r.intake_flow.sum())
             b_ex += float(r.exhaust_flow.sum())
+            h_in += float(np.sum(c.intake_enthalpy_j))
+            h_ex += float(np.sum(c.exhaust_enthalpy_j))
             w_inert += float(np.sum(c.inertia_torque_nm)) * DEG
             d_fuel_store += _stored_fuel(c) - _stored_fuel(cp)
         fuel_exh = fuel_inj - burned - d_fuel_store       # neither burned nor kept: left with the exhaust
-        cur_cyl = (w_ind, w_inert, b_in, b_ex)
+        cur_cyl = (w_ind, w_inert, b_in, b_ex, h_in, h_ex)
         # --- air path of this block (it applied the cylinders' increments of the previous block)
         air, ap = block.air, prev.air
         dts = self._durations(prev.shaft)
@@ -224,7 +229,7 @@ class PlantBalance:
         pe0 = np.asarray(air.turbine_inlet_p_pa, dtype=np.float64)
         ye0 = np.ascontiguousarray(_start_rows(np.asarray(ap.exhaust_y)[-1], np.asarray(air.exhaust_y)))
         pi0 = _start_rows(np.asarray(ap.intake_p_pa), np.asarray(air.intake_p_pa))
-        out = np.zeros((n, 12))
+        out = np.zeros((n, 14))
         f = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
         _airpath_terms(f(dts), f(te0), f(pe0), ye0, f(air.compressor_outlet_t_k), f(air.aftercooler_outlet_t_k),
                        f(air.compressor_pressure_ratio), f(air.compressor_mass_flow_kg_s), f(pi0),
@@ -237,9 +242,12 @@ class PlantBalance:
         b_amb = float((out[:, 8] - out[:, 11] * g0e).sum())
         a_q_em = float((q_em * (1.0 - t0 / te0)).sum())
         a_q_ac = q_ac * (1.0 - t0 / p.coolant_t_k)
-        a_im = self._manifold_a(ap, air, "intake", p.intake_volume_m3)
-        a_em = self._manifold_a(ap, air, "exhaust", p.exhaust_volume_m3)
-        prev_b_in, prev_b_ex = (0.0, 0.0) if self._prev_cyl is None else self._prev_cyl[2:]
+        a_im, u_im = self._manifold_a(ap, air, "intake", p.intake_volume_m3)
+        a_em, u_em = self._manifold_a(ap, air, "exhaust", p.exhaust_volume_m3)
+        prev_b_in, prev_b_ex, prev_h_in, prev_h_ex = (0.0,) * 4 if self._prev_cyl is None else self._prev_cyl[2:6]
+        # first law of the manifolds (rigid): dU = H in - H out - Q; its residual checks the flows and the heat
+        e_im = float(out[:, 12].sum()) - prev_h_in - u_im
+        e_em = prev_h_ex - float(out[:, 13].sum()) - float(q_em.sum()) - u_em
         i_im = b_ac - prev_b_in - a_im
         i_em = prev_b_ex - b_tin - a_q_em - a_em
         w_tc = np.concatenate([np.asarray(ap.tc_speed_rad_s)[-1:], np.asarray(air.tc_speed_rad_s)])
@@ -281,6 +289,7 @@ class PlantBalance:
                     "compressor_irreversibility_balance": w_c - b_2,
                     "aftercooler_irreversibility_balance": b_2 - b_ac - a_q_ac,
                     "turbine_irreversibility_balance": b_tin - b_amb - w_t,
+                    "intake_manifold_energy_residual": e_im, "exhaust_manifold_energy_residual": e_em,
                 }
                 for k, v in terms.items():
                     a[k] += v
@@ -295,15 +304,17 @@ class PlantBalance:
             self._begin_if_boundary(block)
         return done
 
-    def _manifold_a(self, ap, air, which: str, volume: float) -> float:
-        """A(end) - A(start) of a rigid manifold over the block, from its (T, p, Y) samples."""
+    def _manifold_a(self, ap, air, which: str, volume: float) -> tuple[float, float]:
+        """(A(end) - A(start), U(end) - U(start)) of a rigid manifold over the block, from its (T, p, Y)
+        samples (m = Y p V / (R T))."""
         t = np.array([getattr(ap, f"{which}_t_k")[-1], getattr(air, f"{which}_t_k")[-1]], dtype=np.float64)
         pr = np.array([getattr(ap, f"{which}_p_pa")[-1], getattr(air, f"{which}_p_pa")[-1]], dtype=np.float64)
         y = np.array([getattr(ap, f"{which}_y")[-1], getattr(air, f"{which}_y")[-1]], dtype=np.float64)
         r = np.array([mix_r(np.ascontiguousarray(row)) for row in y])
         m = y * (pr * volume / (r * t))[:, None]
-        a = chamber_availability(t, pr, np.full(2, volume), m, self.dead)
-        return float(a[1] - a[0])
+        u, s, g0 = state_functions(t, pr, m, self.dead)
+        a = u + self.dead.p0_pa * volume - self.dead.t0_k * s - g0
+        return float(a[1] - a[0]), float(u[1] - u[0])
 
     def _finish(self, acc: dict, end_deg: float, end_time_s: float) -> dict:
         out = {"start_deg": acc.pop("start_deg"), "end_deg": end_deg, "start_time_s": acc.pop("start_time_s"),
@@ -406,14 +417,24 @@ def balance_from_terms(start_deg: float, end_deg: float, terms_j: dict) -> dict:
 
 
 def engine_cycle_rows(balances: list[dict]) -> list[dict]:
-    """Balances as rows with the engine cycle index first (start angle / 720)."""
-    return [{"cycle": int(round(b["start_deg"] / 720.0)), **b} for b in balances]
+    """Balances as table rows: the engine cycle index first (start angle / 720), the angles, every J term and
+    its ``*_pct`` -- the same columns and values whether the balance was computed here or carried by a
+    PlantAvailabilityCycle message (``balance_from_terms``)."""
+    rows = []
+    for b in balances:
+        canon = balance_from_terms(b["start_deg"], b["end_deg"], {k[:-2]: v for k, v in b.items() if k.endswith("_j")})
+        rows.append({"cycle": int(round(b["start_deg"] / 720.0)), **canon})
+    return rows
 
 
 def validate_balance(bal: dict, closure_pct: float = 0.1) -> list[str]:
     """Failed checks of a plant balance: |closure| <= ``closure_pct`` % of the fuel availability; every
-    irreversibility >= 0; each of compressor, aftercooler and turbine: its balance and entropy routes agree."""
+    irreversibility >= 0; each of compressor, aftercooler and turbine: its balance and entropy routes agree;
+    the manifolds' first-law residuals <= ``closure_pct`` % of the fuel availability."""
     fails = []
+    for k in ("intake_manifold_energy_residual", "exhaust_manifold_energy_residual"):
+        if not abs(bal[f"{k}_pct"]) <= closure_pct:
+            fails.append(f"|{k}_pct| = {abs(bal[f'{k}_pct']):.3g} > {closure_pct}")
     if not abs(bal["closure_pct"]) <= closure_pct:
         fails.append(f"|closure_pct| = {abs(bal['closure_pct']):.3g} > {closure_pct}")
     for k in IRREVERSIBILITY_TERMS:

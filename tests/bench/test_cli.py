@@ -110,6 +110,23 @@ def test_run_with_analyse_writes_a_second_law_table_that_balances(analysed_run):
     assert eng["work_j"] == pytest.approx(mean_work, rel=1e-12)
 
 
+def test_summary_and_availability_json_carry_the_plant_wide_balance(analysed_run):
+    """summary.json (``plant_second_law``) and availability.json (``plant``) hold the same plant balance of the
+    last recorded engine cycle, with the new keys; it closes within 0.1 % of the fuel availability."""
+    summary = json.loads((analysed_run / "summary.json").read_text())["plant_second_law"]
+    plant = json.loads((analysed_run / "availability.json").read_text())["plant"]
+    assert summary == plant
+    for key in ("exhaust_to_ambient_pct", "exhaust_pct", "intake_manifold_irreversibility_pct",
+                "exhaust_manifold_irreversibility_pct", "compressor_irreversibility_pct",
+                "turbine_irreversibility_pct", "aftercooler_irreversibility_pct", "aftercooler_heat_pct",
+                "plant_irreversibility_pct", "brake_work_pct", "friction_pct", "closure_pct"):
+        assert key in plant, key
+    assert abs(plant["closure_pct"]) < 0.1
+    assert plant["exhaust_to_ambient_pct"] < plant["exhaust_pct"]
+    cyl = json.loads((analysed_run / "availability.json").read_text())["engine"]
+    assert "exhaust_pct" in cyl and "exhaust_to_ambient_pct" not in cyl
+
+
 def test_bench_analyse_of_a_run_directory(analysed_run, tmp_path, capsys):
     """``bench analyse RUN_DIR`` (on a copy of the run) prints the table and writes the same availability.json
     as ``bench run --analyse``; --no-figures writes no figures; a directory without results exits 2."""
@@ -121,6 +138,7 @@ def test_bench_analyse_of_a_run_directory(analysed_run, tmp_path, capsys):
     assert main(["analyse", str(run), "--no-figures"]) == 0
     out = capsys.readouterr().out
     assert "work" in out and "main share of irreversibility" in out and "cyl 6" in out
+    assert "Plant-wide availability balance" in out and "exhaust to ambient (after the turbine)" in out
     assert not (run / "availability").exists()
     assert json.loads((run / "availability.json").read_text()) == \
         json.loads((analysed_run / "availability.json").read_text())

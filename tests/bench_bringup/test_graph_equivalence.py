@@ -1,5 +1,5 @@
 """The node graph (each node its own process, real DDS) reproduces the in-process plant bit for bit: every
-physical block record, and the availability terms of the analyser node."""
+physical block record, and the availability terms and the plant-wide balance of the analyser node."""
 import copy
 import dataclasses
 import sys
@@ -90,6 +90,21 @@ def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
                 np.testing.assert_array_equal(np.frombuffer(getattr(msg.pre, f"{name}_j")), getattr(rates.pre, name),
                                               err_msg=f"cylinder {i + 1} block {b} pre.{name}")
             np.testing.assert_array_equal(np.frombuffer(msg.main.throat_flow_j), rates.throat_flow)
+
+    # the plant-wide balance: the analyser node (from /airpath/state, /shaft/state, /brake/state and the
+    # cylinders) == sim_core.second_law.plant_balance on the in-process blocks; the first engine cycle only
+    # leads in (the snapshot's block gives no duration of its first degree), the others are all reported
+    from sim_core.run.engine_config import EngineConfig
+    from sim_core.second_law.plant_balance import PlantBalanceParams, balance_blocks
+
+    want_plant = balance_blocks(outs, PlantBalanceParams.from_engine(EngineConfig.load()), prev=plant.prev)
+    got_plant = received[topics.ANALYSER_PLANT_CYCLE]
+    assert len(want_plant) == cycles - 1 and len(got_plant) == len(want_plant)
+    for msg, want in zip(got_plant, want_plant):
+        assert (msg.start_deg, msg.end_deg) == (want["start_deg"], want["end_deg"])
+        assert dict(zip(msg.names, msg.values_j)) == {k[:-2]: v for k, v in want.items() if k.endswith("_j")}
+        assert msg.closure_pct == want["closure_pct"] and abs(msg.closure_pct) < 0.1
+        assert msg.exhaust_to_ambient_pct == want["exhaust_to_ambient_pct"]
 
 
 def test_bench_up_of_a_load_ramp_equals_bench_run(tmp_path):

@@ -1,5 +1,7 @@
 """The transient second law from `bench run --analyse` (in-process plant trace) and from `bench analyse BAG`
-(a graph bag of `bench up`, decoded with rosbags) agree: the same transient.csv, byte for byte."""
+(a graph bag of `bench up`, decoded with rosbags) agree: the same transient.csv, byte for byte, and the same
+plant-wide balance per engine cycle (plant_transient.csv: computed in-process, and by the graph's analyser
+node on /analyser/plant_cycle)."""
 import csv
 import subprocess
 import sys
@@ -29,5 +31,11 @@ def test_transient_csv_of_bench_run_and_of_a_graph_bag_agree(tmp_path):
     rows = list(csv.DictReader(from_run.splitlines()))
     assert {r["cylinder"] for r in rows} == {str(i) for i in range(1, 7)} and len(rows) >= 12
     assert from_bag == from_run
+    plant_run = (tmp_path / "run/plant_transient.csv").read_text()
+    assert (tmp_path / "bag_analysis/plant_transient.csv").read_text() == plant_run
+    plant_rows = list(csv.DictReader(plant_run.splitlines()))
+    assert len(plant_rows) >= 2
+    for r in plant_rows:    # the plant-wide balance closes in the transient too
+        assert abs(float(r["closure_pct"])) < 0.1 and float(r["plant_irreversibility_pct"]) > 0
     for name in ("fig11_cylinder1_terms.png", "fig12_main_vs_prechamber.png", "fig13_reduced_terms.png"):
         assert (tmp_path / "run/transient" / name).stat().st_size > 10_000, name

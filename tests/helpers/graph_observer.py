@@ -2,7 +2,15 @@
 bytes (so it keeps up with the graph) and deserializes them when the test reads ``msgs``."""
 import threading
 
-from bench_msgs.msg import AirPathState, AvailabilityRates, BrakeState, CylinderState, PumpState, ShaftState
+from bench_msgs.msg import (
+    AirPathState,
+    AvailabilityRates,
+    BrakeState,
+    CylinderState,
+    PlantAvailabilityCycle,
+    PumpState,
+    ShaftState,
+)
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
@@ -12,7 +20,7 @@ from bench_wire.qos import LOCKSTEP_QOS
 
 TYPES = {topics.SHAFT: ShaftState, topics.BRAKE: BrakeState, topics.AIRPATH: AirPathState,
          topics.PUMP: PumpState, **{t: CylinderState for t in topics.CYLINDERS},
-         topics.ANALYSER_RATES: AvailabilityRates}
+         topics.ANALYSER_RATES: AvailabilityRates, topics.ANALYSER_PLANT_CYCLE: PlantAvailabilityCycle}
 
 
 class GraphObserver:
