@@ -124,7 +124,8 @@ def _series(rows, cylinder, key):
 PLANT_SERIES = (("brake_work_pct", "brake work"), ("heat_loss_pct", "heat loss, cylinder walls"),
                 ("exhaust_to_ambient_pct", "exhaust to ambient (after the turbine)"),
                 ("cylinder_irreversibility_pct", "irreversibility, cylinders"),
-                ("plant_irreversibility_pct", "total irreversibility incl. manifolds, T/C"))
+                ("plant_irreversibility_pct", "total irreversibility incl. manifolds, T/C"),
+                ("stored_change_pct", "stored change (shaft and T/C kinetic energy, volumes)"))
 
 
 def plot_transient(rows: list[dict], out_dir: str | Path, speed: list | None = None, title: str = "",
