@@ -151,9 +151,12 @@ def _start_rows(prev_last: np.ndarray, cur: np.ndarray) -> np.ndarray:
 class PlantBalance:
     """Plant-wide availability balance per engine cycle (module docstring), fed the block outputs in order.
 
-    ``start(prev, t_before)``: ``prev`` (an object with ``.cylinders``, ``.air``, ``.shaft``: the block before
-    the first one fed; its last samples are the start states) and ``t_before``, the shaft time at the end of
-    the block before ``prev`` (None if unknown: a one-row ``prev`` -- the initial outputs -- needs none).
+    ``start(prev, t_before, initial)``: ``prev`` (an object with ``.cylinders``, ``.air``, ``.shaft``: the block
+    before the first one fed; its last samples are the start states), ``t_before``, the shaft time at the end
+    of the block before ``prev`` (None if unknown), and ``initial``: ``prev`` is the components'
+    ``initial_output()`` (no increments; the air path then times its first block by 1 deg / omega, as
+    ``AirPath`` does, and the first cycle is reported).  Otherwise the cycle in progress at the start only
+    leads in.
     ``feed(block, rates=None)`` returns the balances (dicts) of the engine cycles completed by the block;
     ``rates`` may give the cylinders' per-degree ``CylinderTerms`` of the block if already computed (the
     analyser node does), else the balance's own cylinder analysers compute them.  Only cycles fed whole
@@ -168,20 +171,21 @@ class PlantBalance:
         self.analysers = {}
         self.prev = None
 
-    def start(self, prev, t_before: float | None = None) -> None:
+    def start(self, prev, t_before: float | None = None, initial: bool = False) -> None:
         self.prev = prev
         self._t_before = t_before
+        self._initial = bool(initial)
         self.analysers = {int(c.cylinder): AvailabilityAnalyser(self.dead, self.a_fch, initial=c)
                           for c in prev.cylinders}
-        # (W, W_i, B_in, B_ex) of the last block fed: zero for a one-row start (initial outputs carry no
-        # increments), unknown for a full block (its cycle is then not reported)
-        self._prev_cyl = (0.0,) * 6 if len(prev.shaft.time_s) == 1 else None
+        # (W, W_i, B_in, B_ex, H_in, H_ex) of the last block fed: zero for the initial outputs (they carry no
+        # increments), unknown for a block of a run (the cycle it ends in is then not reported)
+        self._prev_cyl = (0.0,) * 6 if self._initial else None
         self._acc = None
         self._begin_if_boundary(prev)
 
     def _begin_if_boundary(self, block) -> None:
         theta = float(block.shaft.crank_angle_deg[-1])
-        durations_known = self._t_before is not None or len(block.shaft.time_s) == 1
+        durations_known = self._t_before is not None or self._initial
         if int(round(theta)) % 720 == 0 and durations_known and self._prev_cyl is not None:
             self._acc = dict.fromkeys(LOSS_TERMS + IRREVERSIBILITY_TERMS + STORED_TERMS + OTHER_TERMS, 0.0)
             self._acc.update(fuel_availability_injected=0.0, start_deg=theta, start_time_s=float(
@@ -189,7 +193,7 @@ class PlantBalance:
 
     def _durations(self, shaft_prev) -> np.ndarray:
         t = np.asarray(shaft_prev.time_s, dtype=np.float64)
-        if t.shape[0] == 1:
+        if self._initial:
             return np.full(self._n, DEG / float(shaft_prev.speed_rad_s[-1]))
         if self._t_before is None:
             return np.full(t.shape[0], math.nan)
@@ -295,6 +299,7 @@ class PlantBalance:
                     a[k] += v
         self._prev_cyl = cur_cyl
         self._t_before = float(prev.shaft.time_s[-1])
+        self._initial = False
         self.prev = block
         theta = float(block.shaft.crank_angle_deg[-1])
         if int(round(theta)) % 720 == 0:
@@ -337,16 +342,17 @@ def _stored_fuel(c) -> float:
 
 
 def balance_blocks(blocks, params: PlantBalanceParams, prev=None, t_before: float | None = None,
-                   a_fch: float | None = None) -> list[dict]:
+                   a_fch: float | None = None, initial: bool = False) -> list[dict]:
     """Balances of the complete engine cycles of ``blocks`` (in order). Without ``prev`` the first block only
-    gives the start state (and the cycle it ends in needs the block before it for its durations)."""
+    gives the start state (and the cycle it ends in needs the block before it for its durations);
+    ``initial``: ``prev`` is the components' initial outputs (``PlantBalance.start``)."""
     blocks = list(blocks)
     bal = PlantBalance(params, a_fch)
     if prev is None:
         if not blocks:
             return []
         prev, blocks = blocks[0], blocks[1:]
-    bal.start(prev, t_before)
+    bal.start(prev, t_before, initial)
     out = []
     for b in blocks:
         out.extend(bal.feed(b))

@@ -37,5 +37,13 @@ def test_transient_csv_of_bench_run_and_of_a_graph_bag_agree(tmp_path):
     assert len(plant_rows) >= 2
     for r in plant_rows:    # the plant-wide balance closes in the transient too
         assert abs(float(r["closure_pct"])) < 0.1 and float(r["plant_irreversibility_pct"]) > 0
+    # bench up's report: availability.json beside the bag with the last engine cycle's plant balance
+    import json
+
+    up = json.loads((tmp_path / "bag_run" / "availability.json").read_text())
+    last = plant_rows[-1]
+    assert up["plant"]["closure_pct"] == float(last["closure_pct"])
+    assert up["plant"]["exhaust_to_ambient_pct"] == float(last["exhaust_to_ambient_pct"])
+    assert up["engine_mean"]["exhaust_pct"] > up["plant"]["exhaust_to_ambient_pct"]
     for name in ("fig11_cylinder1_terms.png", "fig12_main_vs_prechamber.png", "fig13_reduced_terms.png"):
         assert (tmp_path / "run/transient" / name).stat().st_size > 10_000, name

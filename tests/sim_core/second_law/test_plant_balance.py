@@ -143,3 +143,25 @@ def test_the_balance_of_a_run_directory_equals_the_in_process_one(steady, tmp_pa
     pd = Plant.per_degree(fake)
     again = balance_blocks(blocks_from_per_degree(pd, len(blocks[0].shaft.time_s)), params)
     assert again == balances
+
+
+@pytest.mark.parametrize("block_deg", [1, 10])
+def test_a_run_from_the_initial_outputs_balances_from_its_first_cycle(block_deg):
+    """From theta = 0 (the components' initial outputs, flagged ``initial``) every engine cycle is reported and
+    closes, also at K = 1 (one-row blocks are not mistaken for initial outputs); without the flag the first
+    cycle only leads in."""
+    from sim_core.run.scenario_config import load_scenario
+    from sim_core.run.scenarios import build_plant
+
+    loaded = load_scenario(ROOT / "config/scenarios/steady.yaml", [f"block_deg={block_deg}"])
+    plant = build_plant(loaded.engine, loaded.scenario)
+    plant.c.dyno.hold_speed(1180 * np.pi / 30)
+    first = plant.prev
+    blocks = [plant.step() for _ in range(2 * 720 // block_deg)]
+    params = PlantBalanceParams.from_engine(loaded.engine)
+    from_start = balance_blocks(blocks, params, prev=first, initial=True)
+    assert [b["start_deg"] for b in from_start] == [0.0, 720.0]
+    for b in from_start:   # the start-up is no steady state, but the balance still closes
+        assert abs(b["closure_pct"]) < 0.1, b["closure_pct"]
+    assert [b["start_deg"] for b in balance_blocks(blocks, params, prev=first)] == [720.0]
+    assert balance_blocks(blocks, params, prev=first)[0] == from_start[1]
