@@ -51,6 +51,18 @@ class GraphObserver:
         return self
 
     def __exit__(self, *exc):
+        # take what DDS already delivered (acknowledged to the publishers, not yet through the callbacks):
+        # spin on until nothing new arrived for a second (at most 60 s) before stopping
+        import time
+
+        end, last, quiet_since = time.monotonic() + 60.0, -1, time.monotonic()
+        while time.monotonic() < end:
+            n = sum(len(v) for v in self.raw.values())
+            if n != last:
+                last, quiet_since = n, time.monotonic()
+            elif time.monotonic() - quiet_since > 1.0:
+                break
+            time.sleep(0.1)
         self._stop.set()
         self.thread.join()
         self.node.destroy_node()
