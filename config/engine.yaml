@@ -20,17 +20,16 @@ engine:                       # sim_core.cylinder.geometry.EngineGeometry
 
 fuel_pump:                    # sim_core.fuel_system.fuel_pump.FuelPumpParams  (delivery-map model, MODEL.md 5)
   static_timing_deg: 154.0    # paper: static injection timing 154 degCA = 26 deg bTDC (port closure)
-  # MODEL.md 5: rated fuel ~205 mg/cycle/cyl at the full-load stop. Calibrated (plant integration, full load
-  # at 1500 rpm) to Table 1's 236 kW: 196.2 mg gives 236.4 kW with the combustion and heat-transfer constants
-  # below (fitted at the nominal point); 201 mg would give 242.7 kW
-  rated_delivery_kg: 1.962e-4
+  # MODEL.md 5: rated fuel ~205 mg/cycle/cyl at the full-load stop; fitted with the rest (Table 1's 236 kW)
+  # fitted (scripts/calibrate_plant.py --fit, issue 11) to every target of docs/validation.md 'Multi-point calibration' at once
+  rated_delivery_kg: 0.0001899
   rated_speed_rpm: 1500.0     # Table 1
   zero_delivery_rack_mm: 2.0  # assumed: effective stroke that only compresses the line (no needle lift)
-  # delivery factor 1 + a1 d + a2 d^2, d = N/1500 - 1. Calibrated (plant integration, full plant at the
-  # full-load stop): 0.988 at 1250 rpm -> Table 1's 1520 N m (model 1515.6), and 0.906 at 1000 rpm -> the
-  # dyno's assumed 1400 N m (model 1393.6; Table 1's maximum torque is at 1250 rpm)
+  # delivery factor 1 + a1 d + a2 d^2, d = N/1500 - 1. a1 from the first plant calibration (1000 rpm's assumed
+  # 1400 N m with a2 = -1.26; not refitted); a2 fitted with the rest (Table 1's 1520 N m at 1250 rpm)
   speed_coeff_1: -0.138
-  speed_coeff_2: -1.26
+  # fitted (scripts/calibrate_plant.py --fit, issue 11) to every target of docs/validation.md 'Multi-point calibration' at once
+  speed_coeff_2: -0.99
   pipe_length_m: 0.6          # assumed: typical in-line pump high-pressure pipe
   fuel_sound_speed_m_s: 1400.0   # diesel fuel at line pressure (literature 1300-1450 m/s)
   line_volume_m3: 2.5e-6      # assumed: 2 mm bore x 0.6 m pipe (1.9 cm3) + valve holder and nozzle
@@ -70,59 +69,68 @@ dyno:                         # sim_core.drivetrain.dyno.DynoParams  (paper Eq. 
   # diesel torque falls ~8 % below the maximum-torque speed as boost drops)
   full_load_torque_nm: [1400.0, 1520.0, 1502.4]
 
-valves:                       # sim_core.cylinder.geometry.ValveParams  (MODEL.md 3)
+valves:                       # sim_core.cylinder.geometry.ValveParams  (MODEL.md 3; cam and C_D tables: issue 11)
   intake_diameter_m: 0.050    # assumed (MODEL.md 3): inlet head 50 mm
   intake_max_lift_m: 0.013    # assumed: 13 mm
   exhaust_diameter_m: 0.045   # assumed: exhaust head 45 mm
   exhaust_max_lift_m: 0.0125  # assumed: 12.5 mm
-  intake_valve_count: 1       # assumed: one inlet and one exhaust valve per cylinder
-  exhaust_valve_count: 1
-  cd_closed: 0.7              # assumed (MODEL.md 3): C_D(L/D) falls from 0.7 at small lift ...
-  cd_open: 0.5                # ... to 0.5
-  ld_full: 0.25               # ... reached at L/D = 0.25 (full lift), constant beyond
+  # assumed (issue 11): two inlet and two exhaust valves per cylinder. With one of each, the blowdown could
+  # not empty a 2.77 L cylinder by BDC at any realistic cam (cylinder 1.8-2.7 bar at exhaust BDC against
+  # 1.1 in the manifold, pmep -0.35 bar); a 140 mm bore head has room for four valves of these sizes
+  intake_valve_count: 2
+  exhaust_valve_count: 2
+  cd_closed: 0.7              # linear C_D(L/D) fallback, used only where no table is given below
+  cd_open: 0.5
+  ld_full: 0.25
+  # polydyne cam 2-40-44-48 (geometry.py): full flanks, zero velocity/acceleration/jerk at the flank ends;
+  # assumed p = 40 (p = 10, the classical 2-10-14-18, and p = 24 left 1.5-1.8 bar at exhaust BDC);
+  # constant-velocity lash ramps 12 deg outside the Table 1 timing, 3 % of the maximum lift (0.4 mm)
+  cam_power: 40
+  ramp_deg: 12.0
+  ramp_height_fraction: 0.03
+  # discharge coefficient on the curtain area pi D L vs L/D, assumed from typical steady-flow-bench data for
+  # poppet valves (Heywood 1988 ch. 6: ~0.7 at small lift, falling as the port takes over above L/D ~ 0.15)
+  intake_cd_ld_points: [0.0, 0.05, 0.10, 0.15, 0.20, 0.25, 0.30]
+  intake_cd_points: [0.70, 0.68, 0.64, 0.59, 0.53, 0.47, 0.42]
+  exhaust_cd_ld_points: [0.0, 0.05, 0.10, 0.15, 0.20, 0.25, 0.30]
+  exhaust_cd_points: [0.72, 0.71, 0.68, 0.63, 0.57, 0.51, 0.46]
 
 throat:                       # sim_core.cylinder.flow.ThroatParams  (holes: engine.throat_hole_*)
   discharge_coefficient: 0.8  # assumed (MODEL.md 3)
+  # turbulent exchange across the throat (flow.ThroatParams): fraction of the prechamber gas swapped with
+  # main-chamber gas per degree, each stream carrying its chamber's gas and fuel. Without it (0) the rich
+  # prechamber keeps ~10 % of its unburned fuel to EVO (7-15 % of the injected fuel at the nominal point)
+  exchange_per_deg: 0.03
 
 combustion:                   # sim_core.cylinder.combustion.CombustionParams  (paper Eqs. 1-3)
-  # Calibrated (2026-12-15, before MODEL.md 9 retired the 94 % main-chamber share as a target; the
-  # recalibration to the paper's behaviour is issue 11) with heat_transfer and the full plant to the paper's
-  # nominal point (1180 rpm, 75 % load, `bench run config/scenarios/steady.yaml --analyse`): main-chamber share
-  # of the irreversibilities 94 %,
-  # prechamber share of the heat-loss term 8 %, work 42.24 %, heat loss 17.9 % of the fuel availability
-  # (model: 93.2 / 7.0 / 40.9 / 16.5), and the main-chamber pmax of Fig. 3 (axis 40-80 bar; model 63 bar after
-  # the 10 -> 75 % ramp). A prechamber that ignites (pre_k2 >= 1.5e4) burns the O2 it holds and draws in,
-  # 17-26 % of the fuel: main share 76-82 %, prechamber heat share 14-25 %, pmax 104-138 bar. pre_k2 = 8e3
-  # keeps the prechamber reaction slow: it burns 5 % of the fuel and expels the rest, prepared, into the main
-  # chamber, where it burns just after TDC (10/50/90 % at 188/198/204 deg). Sweep: scripts/sweep_nominal.py,
-  # docs/validation.md; the throat-flow figure (26 %) is missed at every value (at most 15 %).
-  pre_k1_ref: 0.2             # calibrated, 1/(degCA bar^m)
-  pre_k2: 8.0e+3              # calibrated (see above), rpm K^0.5/(bar degCA)
+  # issue 11: preparation-controlled, prechamber-first burn. Both reaction constants K2 are high (1e7, assumed):
+  # the prepared fuel burns as soon as it is prepared, so the preparation constants K1 set the burn rate (the
+  # paper: "the combustion is controlled by the preparation"). The K1 are fitted with the plant by
+  # `scripts/calibrate_plant.py --fit` (scripts/calibration_fit.py) to all targets at once: Table 1, the
+  # nominal work and heat loss, the burn shape, the turbocharger scales (docs/validation.md, 'Multi-point
+  # calibration'). Fitted to: every target of that table (provenance line above each fitted value).
+  # fitted (scripts/calibrate_plant.py --fit, issue 11) to every target of docs/validation.md 'Multi-point calibration' at once
+  pre_k1_ref: 0.005785        # 1/(degCA bar^m)
+  pre_k2: 1.0e+7              # assumed (see above), rpm K^0.5/(bar degCA)
   pre_activation_t_k: 8000.0  # literature range 7000-12000 K (MODEL.md 3)
-  main_k1_ref: 0.1            # calibrated (first cylinder calibration; the prepared fuel reaches the main
-                              # chamber through the throat, so this barely matters now)
-  # calibrated: 2e7 burned what arrived through the throat at once; at low load and high speed (1500 rpm,
-  # 25 %) that came in bursts of ~20 mg in one degree (pmax 70 bar, above the 60 bar at 75 % load). 2e6 burns
-  # it over a few degrees (1500 rpm, 25 %: peak 200 J/deg of fuel availability, pmax 56 bar) and costs the
-  # nominal work 0.1 point
-  main_k2: 2.0e+6
+  # fitted (scripts/calibrate_plant.py --fit, issue 11) to every target of docs/validation.md 'Multi-point calibration' at once
+  main_k1_ref: 0.0208         # 1/(degCA bar^m); the main chamber prepares what arrives through the throat
+  # assumed (see above): the prepared fuel burns as it is prepared
+  main_k2: 1.0e+7
   main_activation_t_k: 8000.0 # literature range
   exponent_x: 0.5             # literature (Whitehouse & Way)
   exponent_m: 0.4             # literature (Whitehouse & Way)
   smd_ref_um: 50.7            # Hiroyasu SMD at the nominal point (rho_pre 10.7 kg/m3 at SOI): K1 = K1_ref there
   fuel_density_kg_m3: 830.0   # for V_tot in Eq. 3, the same liquid density as the fuel_pump model
-  # calibrated [A]: the unburned fuel leaves the prechamber at 50x its share of the outflowing gas (the
-  # fuel-rich jet: the prepared fuel goes out with the first few % of the gas); with plain proportionality
-  # (1.0) it is held in the prechamber until late in the expansion. Fitted to the nominal work (20 -> 50:
-  # +0.2 % of the fuel availability; the effect saturates, 100 gives +0.15 more)
-  throat_fuel_carry_factor: 50.0
+  # throat transport: the pools leave a chamber in proportion to its gas outflow (no carry multiplier)
 
 heat_transfer:                # sim_core.cylinder.heat_transfer.HeatTransferParams  (paper Eq. 4)
-  # Calibrated with the combustion constants above to the nominal point's heat-loss term (17.9 % of the fuel
-  # availability; model 16.5 %) and the prechamber's 8 % share of it (model 7.0 %). The prechamber constant is
-  # above the main chamber's, as the literature and the paper ("greater values of the Annand constants" in the
-  # turbulent prechamber) have it.
-  a_main: 0.325               # calibrated (see above); Re and lambda/D with the bore
+  # a_main fitted with the combustion constants (issue 11, the nominal heat-loss term 17.9 % among them);
+  # a_pre from the first calibration (the prechamber's 8 % share of the heat loss, no longer a target, MODEL.md
+  # 9). The prechamber constant is above the main chamber's, as the literature and the paper ("greater values of
+  # the Annand constants" in the turbulent prechamber) have it.
+  # fitted (scripts/calibrate_plant.py --fit, issue 11) to every target of docs/validation.md 'Multi-point calibration' at once
+  a_main: 0.3624              # Re and lambda/D with the bore
   a_pre: 0.40                 # calibrated (see above); Re and lambda/D with D_p
   b: 0.7                      # paper / Annand
   c_radiation: 3.3e-8         # Annand, W/(m2 K4), combustion and expansion only
@@ -154,14 +162,17 @@ cylinder:                     # sim_core.cylinder.cylinder.CylinderSettings
   initial_p_pa: 1.4e+5         # initial gas state in both chambers (air), before the first block
   initial_t_k: 330.0
   min_substeps_per_deg: 1     # sub-steps adapt to the flow stiffness between these bounds
-  min_substeps_combustion: 16 # while injecting or burning: the fuel carried through the throat burns as it
-                              # arrives, and the burst-pressure-flow loop is stiff. 16 keeps work within 0.01 %
-                              # and the throat flow within 3 % of a 4x finer solution; 2 burned the fuel in
-                              # bursts that reversed the throat every other degree (test_cylinder.py)
+  min_substeps_combustion: 16 # while injecting or burning >= 3 mg/deg (fewer in proportion below): keeps work
+                              # within 0.02 % and the throat flow within 3 % of a 4x finer solution
+                              # (test_cylinder.py); 8 was 0.03 % off in work
   max_substeps_per_deg: 64
   stability_factor: 1.0       # max (dt x largest linearised flow eigenvalue), RK2 stable below 2
   flow_linear_fraction: 0.01  # restriction flow linear in dp below 1 % of the upstream pressure
   throat_flux_limiter: true   # implicit damping of the throat flow only where the explicit step would be unstable
+  # valve overlap (issue 11: two valves each, the limiter alone throttled the scavenging through-flow, AFR 20
+  # instead of 25 at the nominal point): sub-steps up to stiffness 4 x stability_factor there; 4 agrees with
+  # 4 sub-steps per degree everywhere within 0.1 in AFR and 0.001 in indicated efficiency
+  overlap_limiter_allowance: 4.0
 
 turbocharger:                 # sim_core.airpath.turbocharger.AirPathParams  (MODEL.md 7; KKK M4B 754/345)
   # First match (quasi-steady hand match with turbine area 1.9e-3, engine vol. eff. 0.92, exhaust manifold
@@ -195,9 +206,11 @@ turbocharger:                 # sim_core.airpath.turbocharger.AirPathParams  (MO
     eta_speed_curvature: 0.3  # and 0.075 at half the optimum tip speed
     eta_min: 0.4              # floor far off the map (numerical guard; never reached near the operating line)
   turbine:                    # sim_core.airpath.turbine.TurbineParams
-    effective_area_m2: 2.3e-3 # equivalent nozzle C_d A; calibrated (plant integration): rated 1500 rpm full load
-                              # 238 kW (Table 1: 236) at 205 mg, boost 1.51 bar abs (Fig. 2 axis 1.0-1.7), T/C
-                              # 36 400 rpm (<= 45 000); 1250 rpm: 1508 N m, 1.26 bar
+    # fitted (scripts/calibrate_plant.py --fit, issue 11) to every target of docs/validation.md 'Multi-point calibration' at once
+    # equivalent nozzle C_d A, fitted with the rest (issue 11) to the turbocharger scales of MODEL.md 7: full
+    # load 1500 rpm boost 1.5-1.7 bar abs and T/C 35 000-45 000 rpm, nominal boost 1.2-1.35 bar abs (the
+    # compressor map is unchanged; map_kind: table loads a measured one)
+    effective_area_m2: 0.001915
     wheel_diameter_m: 0.135   # assumed; BSR ~0.67 at rated
     eta_max: 0.72             # assumed (total-to-static, steady flow)
     bsr_opt: 0.7              # literature 0.6-0.7 for radial turbines

@@ -136,6 +136,7 @@ class CylinderOutput(_Record):
     gas_torque_nm: np.ndarray = None
     inertia_torque_nm: np.ndarray = None
     friction_torque_nm: np.ndarray = None
+    fuel_unburned_exhausted_kg: np.ndarray = None   # fuel unburned at EVO, leaving with the exhaust [kg]
 
 
 @dataclass(frozen=True)

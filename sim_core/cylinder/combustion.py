@@ -17,13 +17,19 @@ The preparation constant follows the spray (paper): K1 = K1_ref (SMD_ref/SMD)²,
 SMD [µm] = 25.1 Δp[MPa]^−0.135 ρ_g[kg/m³]^0.12 V_tot[mm³/stroke]^0.131, evaluated per cylinder per cycle at
 the start of injection (ρ_g the prechamber gas density there, Δp the pump's mean nozzle pressure drop).
 
-Unburned fuel (both pools) is carried through the throat with the gas: a throat flow dm out of a chamber of
-gas mass M takes c_f · (dm/M) of that chamber's pools (c_f = ``throat_fuel_carry_factor`` for prechamber
-outflow, 1 for main → prechamber).  c_f = 1 is plain proportionality to mass; c_f > 1 [A] represents the
-fuel-rich prechamber core being expelled preferentially by the jet.
+Injection enters the prechamber's liquid pool (the injection rate vs crank angle comes from the pump's
+command through ``sim_core.fuel_system.injection_shape.injected_fraction``: the cumulative injected fraction
+of the command's mass is the only interface between the injection system and this preparation law; Mi of
+the prechamber grows with it).  Unburned fuel (both pools) is carried through the throat with the gas, in
+proportion to what the upstream chamber holds: a throat flow dm out of a chamber of gas mass M takes the
+fraction dm/M of that chamber's liquid and prepared pools (no multiplier).  The burning prechamber's
+pressure rise is what pushes its gas and fuel into the main chamber; there the same two laws act with the
+main chamber's constants, Mi of the main chamber being the fuel that has arrived through the throat.
 
-[A] Both laws act only in the closed part of the cycle (IVC < φ < EVO, cylinder_kernel._combustion); the
-valves carry no fuel, so fuel left unburned at EVO waits in the pools for the next compression.
+Both laws act only in the closed part of the cycle (IVC < φ < EVO, kernel._combustion).  The fuel still
+unburned at EVO leaves with the exhaust: the kernel empties both chambers' pools at EVO into the record
+field ``fuel_unburned_exhausted_kg`` (its chemical energy and availability leave with the exhaust gas), so
+nothing is carried into the next cycle.
 """
 from __future__ import annotations
 
@@ -49,7 +55,6 @@ class CombustionParams:
     exponent_m: float = field(default=0.4, metadata={"min": 0.0, "max": 2.0})
     smd_ref_um: float = field(default=40.0, metadata=POS)
     fuel_density_kg_m3: float = field(default=830.0, metadata=POS)  # for V_tot (same as the pump model)
-    throat_fuel_carry_factor: float = field(default=1.0, metadata={"min": 1.0, "max": 100.0})
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})

@@ -21,7 +21,7 @@ from sim_core.cylinder import kernel as ck
 from sim_core.cylinder.combustion import CombustionParams
 from sim_core.cylinder.flow import ThroatParams
 from sim_core.cylinder.friction import FrictionParams
-from sim_core.cylinder.geometry import EngineGeometry, ValveParams
+from sim_core.cylinder.geometry import EngineGeometry, ValveParams, cam_vector
 from sim_core.cylinder.heat_transfer import HeatTransferParams
 from sim_core.properties import thermo
 from sim_core.records import BlockWindow, CylinderOutput, InjectionCommand, cylinder_offset_deg
@@ -43,6 +43,9 @@ class CylinderSettings:
     stability_factor: float = field(default=1.0, metadata={"gt": 0.0, "max": 2.0})
     flow_linear_fraction: float = field(default=0.01, metadata={"gt": 0.0, "max": 0.2})
     throat_flux_limiter: bool = True
+    # valve overlap with the limiter on: sub-steps so that the explicit step's stiffness stays below this many
+    # times stability_factor (the limiter damps only the rest); 0 = no extra sub-steps in the overlap
+    overlap_limiter_allowance: float = field(default=0.0, metadata={"min": 0.0, "max": 1000.0})
 
     def validate(self, where: str = "cylinder") -> None:
         from sim_core.config import ConfigError
@@ -117,7 +120,15 @@ class CylinderParams:
         P[ck.P_PCC] = self.friction.crankcase_p_pa
         P[ck.P_THRLIM] = 1.0 if st.throat_flux_limiter else 0.0
         P[ck.P_NMINC] = st.min_substeps_combustion
-        P[ck.P_CARRY] = c.throat_fuel_carry_factor
+        P[ck.P_XCH] = self.throat.exchange_per_deg
+        P[ck.P_OVLALLOW] = st.overlap_limiter_allowance
+        P[ck.P_CAM:ck.P_CAM + ck.NCAM] = cam_vector(v)
+        for base, kind in ((ck.P_CDI, "intake"), (ck.P_CDE, "exhaust")):
+            ld, cd = v.cd_table(kind)
+            n = len(ld)
+            P[base:base + n] = ld
+            P[base + ck.CDN:base + ck.CDN + n] = cd
+            P[base + 2 * ck.CDN] = n
         return P
 
 
@@ -291,4 +302,5 @@ class Cylinder:
             exhaust_mass_kg=sp(ck.O_ME), exhaust_enthalpy_j=o[ck.O_HE], exhaust_entropy_j_per_k=o[ck.O_SE],
             throat_mass_kg=sp(ck.O_MT), throat_enthalpy_j=o[ck.O_HT], throat_entropy_j_per_k=o[ck.O_ST],
             gas_torque_nm=o[ck.O_TQG], inertia_torque_nm=o[ck.O_TQI], friction_torque_nm=o[ck.O_TQF],
+            fuel_unburned_exhausted_kg=o[ck.O_FUEX],
         )

@@ -26,6 +26,11 @@ class ThroatParams:
     """Prechamber throat (``throat:`` section); hole size and count are in ``engine:`` (Table 1)."""
 
     discharge_coefficient: float = field(default=0.8, metadata={"gt": 0.0, "max": 1.0})  # MODEL.md 3 [A]
+    # turbulent exchange [A]: besides the net (pressure-driven) flow, equal and opposite flows of this
+    # fraction of the prechamber's gas mass per degree swap gas and fuel between the chambers, each carrying
+    # what its chamber holds (the jet's and the swirl's mixing across the throat, which a single-zone model
+    # with one net flow lacks); from the start of combustion to EVO only. 0 = net flow only.
+    exchange_per_deg: float = field(default=0.0, metadata={"min": 0.0, "max": 0.2})
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})

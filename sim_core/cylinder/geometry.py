@@ -8,9 +8,20 @@ displacement from TDC is s(α) = r [1 − cos α + R − √(R² − sin² α)],
 V_m = V_c,main + (π B²/4) s and the prechamber volume V_p = π d_p³/6 is constant (MODEL.md 1, 3).
 The compression ratio refers to the whole cylinder: V_c = V_s / (CR − 1) = V_c,main + V_p.
 
-Valve lift [MODEL.md 3, A]: L(φ) = L_max (1 − cos 2πξ)/2, ξ the fraction of the open period elapsed;
-curtain area π D_v L; discharge coefficient falling linearly from cd_closed at L/D = 0 to cd_open at
-L/D = ld_full and constant beyond.
+Valve lift [MODEL.md 3, A]: a polydyne cam with lash ramps.  With ξ the fraction of the open period
+elapsed (0 at the Table 1 opening angle, 1 at closing), ramp fraction r and ramp height h (fraction of L_max):
+
+    ramp      L = h L_max ξ/r                 (ξ < r; closing ramp mirrored, ξ > 1 − r)
+    (ξ runs over the open period extended by the ramps, ``ramp_deg`` before the Table 1 opening angle and
+    after the closing angle: the timing angles are where the flanks start, above the lash ramps)
+    flanks    L = L_max [h + (1 − h) g(w)],   w = 2 (ξ − r)/(1 − 2r) − 1 ∈ [−1, 1]
+    g(w) = 1 + c2 w² + cp w^p + cq w^(p+4) + cr w^(p+8)
+
+the "2-p-(p+4)-(p+8)" polydyne (Dudley/Thoren): g(±1) = 0 and its first three derivatives vanish at the
+flank ends (no jump in lift velocity, acceleration or jerk from the flanks; the constant-velocity ramps take up
+the lash, the seating velocity is h L_max/(r Δφ)).  Higher p gives fuller lift (a larger lift-time area);
+p = 10 is the classical 2-10-14-18 cam.  Curtain area π D_v L, discharge coefficient vs L/D from a table
+(``*_cd_ld_points`` / ``*_cd_points``, linear between points, constant beyond the last).
 """
 from __future__ import annotations
 
@@ -128,6 +139,53 @@ class ValveParams:
     cd_closed: float = field(default=0.7, metadata={"gt": 0.0, "max": 1.0})
     cd_open: float = field(default=0.5, metadata={"gt": 0.0, "max": 1.0})
     ld_full: float = field(default=0.25, metadata=POS)
+    # cam profile (module docstring): polydyne power p, lash ramps (degrees outside the timing, lift fraction)
+    cam_power: int = field(default=10, metadata={"min": 4, "max": 40})
+    ramp_deg: float = field(default=0.0, metadata={"min": 0.0, "max": 40.0})
+    ramp_height_fraction: float = field(default=0.0, metadata={"min": 0.0, "max": 0.2})
+    # discharge coefficient (curtain area) vs L/D, intake and exhaust; empty = the linear cd_closed -> cd_open
+    intake_cd_ld_points: tuple[float, ...] = ()
+    intake_cd_points: tuple[float, ...] = ()
+    exhaust_cd_ld_points: tuple[float, ...] = ()
+    exhaust_cd_points: tuple[float, ...] = ()
+
+    def validate(self, where: str = "valves") -> None:
+        from sim_core.config import ConfigError
+
+        for kind in ("intake", "exhaust"):
+            ld, cd = getattr(self, f"{kind}_cd_ld_points"), getattr(self, f"{kind}_cd_points")
+            if len(ld) != len(cd) or len(ld) > CD_TABLE_MAX:
+                raise ConfigError(f"{where}.{kind}_cd_points = {list(cd)!r}: needs as many points as "
+                                  f"{kind}_cd_ld_points ({len(ld)}), at most {CD_TABLE_MAX}")
+            if any(b <= a for a, b in zip(ld, ld[1:])) or (ld and ld[0] < 0.0):
+                raise ConfigError(f"{where}.{kind}_cd_ld_points = {list(ld)!r}: must be >= 0 and increasing")
+            if any(not 0.0 < c <= 1.0 for c in cd):
+                raise ConfigError(f"{where}.{kind}_cd_points = {list(cd)!r}: each must be in (0, 1]")
+
+    def cd_table(self, kind: str) -> tuple[list[float], list[float]]:
+        """(L/D points, C_D points) of ``kind`` (intake/exhaust), the linear default if none configured."""
+        ld, cd = getattr(self, f"{kind}_cd_ld_points"), getattr(self, f"{kind}_cd_points")
+        if ld:
+            return list(ld), list(cd)
+        return [0.0, self.ld_full], [self.cd_closed, self.cd_open]
+
+    def cam_coefficients(self) -> tuple[float, float, float, float]:
+        """(c2, cp, cq, cr) of the 2-p-(p+4)-(p+8) polydyne: g(1) = g'(1) = g''(1) = g'''(1) = 0."""
+        return polydyne_coefficients(self.cam_power)
+
+
+CD_TABLE_MAX = 8
+
+
+def polydyne_coefficients(p: int) -> tuple[float, float, float, float]:
+    """Coefficients (c2, cp, cq, cr) of g(w) = 1 + c2 w² + cp w^p + cq w^(p+4) + cr w^(p+8) with g and its
+    first three derivatives zero at w = 1 (solved exactly, 4 × 4 linear system)."""
+    import numpy as np
+
+    pw = np.array([2.0, p, p + 4.0, p + 8.0])
+    a = np.vstack([np.ones(4), pw, pw * (pw - 1.0), pw * (pw - 1.0) * (pw - 2.0)])
+    c = np.linalg.solve(a, np.array([-1.0, 0.0, 0.0, 0.0]))
+    return tuple(float(x) for x in c)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -144,26 +202,57 @@ def piston_kinematics(phi_deg, crank_radius, rod_ratio):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def valve_lift(phi_deg, open_deg, close_deg, max_lift):
-    """L(φ) = L_max (1 − cos 2πξ)/2 for ξ = ((φ − open) mod 720)/duration < 1, else 0 [m]."""
-    dur = (close_deg - open_deg) % 720.0
-    xi = ((phi_deg - open_deg) % 720.0) / dur
+def valve_lift(phi_deg, open_deg, close_deg, max_lift, cam):
+    """Cam lift L(φ) [m] (module docstring); ``cam`` = (p, c2, cp, cq, cr, ramp degrees, ramp height).
+    The flanks span the configured opening → closing interval, the ramps lie outside it."""
+    ramp = cam[5]
+    dur = (close_deg - open_deg) % 720.0 + 2.0 * ramp
+    xi = ((phi_deg - open_deg + ramp) % 720.0) / dur
     if xi >= 1.0:
         return 0.0
-    return 0.5 * max_lift * (1.0 - math.cos(2.0 * math.pi * xi))
+    r = ramp / dur
+    h = cam[6]
+    if xi < r:
+        return max_lift * h * xi / r
+    if xi > 1.0 - r:
+        return max_lift * h * (1.0 - xi) / r
+    w = 2.0 * (xi - r) / (1.0 - 2.0 * r) - 1.0
+    w2 = w * w
+    wp = abs(w) ** cam[0]
+    w4 = w2 * w2
+    g = 1.0 + cam[1] * w2 + wp * (cam[2] + w4 * (cam[3] + w4 * cam[4]))
+    if g < 0.0:
+        g = 0.0
+    return max_lift * (h + (1.0 - h) * g)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def valve_effective_area(lift, diameter, count, cd_closed, cd_open, ld_full):
-    """C_D × curtain area: count × C_D(L/D) × π D L [m2], C_D linear from cd_closed to cd_open at L/D = ld_full."""
+def valve_effective_area(lift, diameter, count, cd_ld, cd_val, n_pts):
+    """C_D × curtain area: count × C_D(L/D) × π D L [m2], C_D linear in L/D between the n_pts table points
+    (cd_ld, cd_val), constant outside."""
     if lift <= 0.0:
         return 0.0
     ld = lift / diameter
-    if ld >= ld_full:
-        cd = cd_open
+    n = int(n_pts)
+    if ld <= cd_ld[0]:
+        cd = cd_val[0]
+    elif ld >= cd_ld[n - 1]:
+        cd = cd_val[n - 1]
     else:
-        cd = cd_closed + (cd_open - cd_closed) * ld / ld_full
+        cd = cd_val[n - 1]
+        for j in range(1, n):
+            if ld < cd_ld[j]:
+                f = (ld - cd_ld[j - 1]) / (cd_ld[j] - cd_ld[j - 1])
+                cd = cd_val[j - 1] + f * (cd_val[j] - cd_val[j - 1])
+                break
     return count * cd * math.pi * diameter * lift
+
+
+def cam_vector(v: "ValveParams"):
+    """The kernel's cam array (p, c2, cp, cq, cr, ramp degrees, ramp height) of ``v``."""
+    import numpy as np
+
+    return np.array([float(v.cam_power), *v.cam_coefficients(), v.ramp_deg, v.ramp_height_fraction])
 
 
 def load_geometry(path=None) -> EngineGeometry:

@@ -45,13 +45,19 @@ from sim_core.properties.thermo import (
  P_IVO, P_IVC, P_EVO, P_EVC, P_DI, P_LI, P_NI, P_DE, P_LE, P_NE, P_CD0, P_CD1, P_LDF,
  P_CDA_THR, P_LIN, P_NMIN, P_NMAX, P_STAB,
  P_K1P, P_K2P, P_ACTP, P_K1M, P_K2M, P_ACTM, P_X, P_M, P_SMDREF, P_RHOF,
- P_AM, P_AP, P_B, P_CRAD, P_TW, P_DTPIST, P_DTHEAD, P_DTPRE, P_MREC, P_PCC, P_THRLIM, P_NMINC, P_CARRY, NPARAM) = range(51)
+ P_AM, P_AP, P_B, P_CRAD, P_TW, P_DTPIST, P_DTHEAD, P_DTPRE, P_MREC, P_PCC, P_THRLIM, P_NMINC, P_XCH, P_OVLALLOW, P_CAM) = range(52)
+NCAM = 7                         # cam vector (geometry.cam_vector) at P[P_CAM:P_CAM + NCAM]
+CDN = 8                          # C_D(L/D) tables: L/D points, C_D points, count (geometry.CD_TABLE_MAX)
+P_CDI = P_CAM + NCAM             # intake table: P[P_CDI:+CDN] L/D, P[P_CDI+CDN:+CDN] C_D, P[P_CDI+2CDN] n
+P_CDE = P_CDI + 2 * CDN + 1      # exhaust table
+NPARAM = P_CDE + 2 * CDN + 1
 
 # ---- state vector ------------------------------------------------------------------------------------
 S_MM, S_UM, S_TM, S_MP, S_UP, S_TP = 0, 4, 5, 6, 10, 11
 S_LIQM, S_PREPM, S_LIQP, S_PREPP, S_MIM, S_MIP, S_K1S, S_BURNC, S_BURNLAST = 12, 13, 14, 15, 16, 17, 18, 19, 20
 NSTATE = 21
 BURN_ACTIVE_KG_PER_DEG = 1e-7   # combustion counts as active (finer sub-steps) above this burn rate (~0.07 % of the nominal fuel per deg)
+BURN_FULL_KG_PER_DEG = 3e-6     # ... and gets all min_substeps_combustion from this rate on (fewer below, in proportion)
 
 # ---- manifold vector: p, T, R, gamma, h, s, y[4] -------------------------------------------------------
 M_P, M_T, M_R, M_G, M_H, M_S, M_Y = 0, 1, 2, 3, 4, 5, 6
@@ -63,19 +69,19 @@ NCMD = 5
 
 # ---- rate vector (per second) from one evaluation -------------------------------------------------------
 (K_MI, K_HI, K_ME, K_HE, K_MT, K_HT, K_QM, K_QP, K_W, K_LIQ, K_PREP,
- K_TM, K_TP, K_PM, K_PP, K_CVM, K_CVP, K_RM, K_RP, K_DS, K_D2S, K_VM, K_LI, K_LE) = (
-    0, 4, 5, 9, 10, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32)
-NK = 33
+ K_TM, K_TP, K_PM, K_PP, K_CVM, K_CVP, K_RM, K_RP, K_DS, K_D2S, K_VM, K_LI, K_LE, K_XS) = (
+    0, 4, 5, 9, 10, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33)
+NK = 34
 
 # ---- output columns per degree ---------------------------------------------------------------------------
 (O_PM, O_TM, O_VM, O_MM, O_LIQM, O_PREPM, O_PP, O_TP, O_VP, O_MP, O_LIQP, O_PREPP,
  O_W, O_QM, O_QP, O_QTM, O_QTP, O_INJ, O_FBM, O_FBP,
  O_MI, O_HI, O_SI, O_ME, O_HE, O_SE, O_MT, O_HT, O_ST,
- O_TQG, O_TQI, O_TQF, O_NSUB) = (0, 1, 2, 3, 7, 8, 9, 10, 11, 12, 16, 17,
-                                 18, 19, 20, 21, 22, 23, 24, 25,
-                                 26, 30, 31, 32, 36, 37, 38, 42, 43,
-                                 44, 45, 46, 47)
-NOUT = 48
+ O_TQG, O_TQI, O_TQF, O_NSUB, O_FUEX) = (0, 1, 2, 3, 7, 8, 9, 10, 11, 12, 16, 17,
+                                         18, 19, 20, 21, 22, 23, 24, 25,
+                                         26, 30, 31, 32, 36, 37, 38, 42, 43,
+                                         44, 45, 46, 47, 48)
+NOUT = 49
 
 DEG = math.pi / 180.0
 
@@ -92,18 +98,21 @@ def _temperature(u_tot, m, t_guess, iters):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _limit(f, pa, pb, lin, dt_stiff, z_free):
-    """Flux f divided by 1 + max(0, z − z_free), z = dt_stiff · |df/dΔp| (see _rates)."""
+def _slope(f, pa, pb, lin):
+    """|df/dΔp| of a restriction flux f between pressures pa, pb (its linear region: f/Δp; beyond: f/(2Δp))."""
     dp = abs(pa - pb)
-    if dp <= 0.0:
-        return f
+    if dp <= 0.0 or f == 0.0:
+        return 0.0
     if dp < lin * max(pa, pb):
-        slope = abs(f) / dp
-    else:
-        slope = 0.5 * abs(f) / dp
-    z = dt_stiff * slope - z_free
-    if z > 0.0:
-        return f / (1.0 + z)
+        return abs(f) / dp
+    return 0.5 * abs(f) / dp
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _damp(f, z, z_free):
+    """Flux f divided by 1 + max(0, z − z_free) (see _rates)."""
+    if z > z_free:
+        return f / (1.0 + z - z_free)
     return f
 
 
@@ -115,8 +124,9 @@ def _rates(P, phi, omega, st, man_i, man_e, rad_on, k, mm, mp, hc, new_hc, dt_li
     they vary slowly; the temperature differences are always current).
 
     Flux limiter (when P_THRLIM and dt_lim > 0), for the throat and both valves: with z = dt_lim ·
-    |dṁ/dΔp| · Σ γ p/m (over the chambers the restriction connects; a manifold counts as infinite) the
-    explicit step's eigenvalue of the pressure equalisation, the flow is divided by 1 + max(0, z − z_s)
+    Σ |dṁ/dΔp| · γ p/m (a Gershgorin bound of the explicit step's eigenvalue of the pressure equalisation:
+    the main chamber's row sums all three restrictions, the throat adds the prechamber's row; a manifold
+    counts as infinite), the flow is divided by 1 + max(0, z − z_s)
     (z_s = stability factor): left explicit where the step resolves it (compression, combustion,
     most of the gas exchange) and made linearised-implicit only where the step would be unstable
     (volumes nearly equalised, e.g. the small main chamber in the valve overlap).  The same flux leaves
@@ -151,13 +161,29 @@ def _rates(P, phi, omega, st, man_i, man_e, rad_on, k, mm, mp, hc, new_hc, dt_li
     k[K_RM] = rm
     k[K_RP] = rp
     lin = P[P_LIN]
-    # intake valve: manifold -> main positive
-    li = valve_lift(phi, P[P_IVO], P[P_IVC], P[P_LI])
+    cam = P[P_CAM:P_CAM + NCAM]   # intake (manifold -> main +), exhaust (main -> manifold +), throat (pre -> main +)
+    li = valve_lift(phi, P[P_IVO], P[P_IVC], P[P_LI], cam)
     k[K_LI] = li
-    a_i = valve_effective_area(li, P[P_DI], P[P_NI], P[P_CD0], P[P_CD1], P[P_LDF])
+    a_i = valve_effective_area(li, P[P_DI], P[P_NI], P[P_CDI:P_CDI + CDN], P[P_CDI + CDN:P_CDI + 2 * CDN],
+                               P[P_CDI + 2 * CDN])
     fi = restriction_flow(a_i, man_i[M_P], man_i[M_T], man_i[M_R], man_i[M_G], pm, tm, rm / Mm, gm, lin)
-    if dt_lim > 0.0 and fi != 0.0:
-        fi = _limit(fi, man_i[M_P], pm, lin, dt_lim * gm * pm / Mm, P[P_STAB])
+    le = valve_lift(phi, P[P_EVO], P[P_EVC], P[P_LE], cam)
+    k[K_LE] = le
+    a_e = valve_effective_area(le, P[P_DE], P[P_NE], P[P_CDE:P_CDE + CDN], P[P_CDE + CDN:P_CDE + 2 * CDN],
+                               P[P_CDE + 2 * CDN])
+    fe = restriction_flow(a_e, pm, tm, rm / Mm, gm, man_e[M_P], man_e[M_T], man_e[M_R], man_e[M_G], lin)
+    ft = restriction_flow(P[P_CDA_THR], pp, tp, rp / Mp, gp, pm, tm, rm / Mm, gm, lin)
+    if dt_lim > 0.0:
+        # the main chamber's eigenvalue bound sums every restriction it is connected to (both valves are
+        # open in the overlap, when the main chamber is smallest)
+        si = _slope(fi, man_i[M_P], pm, lin)
+        se = _slope(fe, pm, man_e[M_P], lin)
+        s_t = _slope(ft, pp, pm, lin)
+        z_main = dt_lim * gm * pm / Mm * (si + se + s_t)
+        z_free = P[P_STAB]
+        fi = _damp(fi, z_main, z_free)
+        fe = _damp(fe, z_main, z_free)
+        ft = _damp(ft, z_main + dt_lim * gp * pp / Mp * s_t, z_free)
     if fi >= 0.0:
         for i in range(4):
             k[K_MI + i] = fi * man_i[M_Y + i]
@@ -166,13 +192,6 @@ def _rates(P, phi, omega, st, man_i, man_e, rad_on, k, mm, mp, hc, new_hc, dt_li
         for i in range(4):
             k[K_MI + i] = fi * mm[i] / Mm
         k[K_HI] = fi * hm
-    # exhaust valve: main -> manifold positive
-    le = valve_lift(phi, P[P_EVO], P[P_EVC], P[P_LE])
-    k[K_LE] = le
-    a_e = valve_effective_area(le, P[P_DE], P[P_NE], P[P_CD0], P[P_CD1], P[P_LDF])
-    fe = restriction_flow(a_e, pm, tm, rm / Mm, gm, man_e[M_P], man_e[M_T], man_e[M_R], man_e[M_G], lin)
-    if dt_lim > 0.0 and fe != 0.0:
-        fe = _limit(fe, pm, man_e[M_P], lin, dt_lim * gm * pm / Mm, P[P_STAB])
     if fe >= 0.0:
         for i in range(4):
             k[K_ME + i] = fe * mm[i] / Mm
@@ -181,23 +200,35 @@ def _rates(P, phi, omega, st, man_i, man_e, rad_on, k, mm, mp, hc, new_hc, dt_li
         for i in range(4):
             k[K_ME + i] = fe * man_e[M_Y + i]
         k[K_HE] = fe * man_e[M_H]
-    # throat: prechamber -> main positive; fuel pools travel with the gas in proportion to mass (times the
-    # carry factor c_f for prechamber outflow: fuel leaves at c_f x its share of the prechamber contents)
-    ft = restriction_flow(P[P_CDA_THR], pp, tp, rp / Mp, gp, pm, tm, rm / Mm, gm, lin)
-    if dt_lim > 0.0 and ft != 0.0:
-        ft = _limit(ft, pp, pm, lin, dt_lim * (gp * pp / Mp + gm * pm / Mm), P[P_STAB])
+    # throat: the fuel pools of the upstream chamber travel with its gas in proportion to what it holds
+    # (the flow takes the fraction dm/M of the chamber's gas and of its pools)
     if ft >= 0.0:
         for i in range(4):
             k[K_MT + i] = ft * mp[i] / Mp
         k[K_HT] = ft * hp
-        k[K_LIQ] = P[P_CARRY] * ft * st[S_LIQP] / Mp
-        k[K_PREP] = P[P_CARRY] * ft * st[S_PREPP] / Mp
+        k[K_LIQ] = ft * st[S_LIQP] / Mp
+        k[K_PREP] = ft * st[S_PREPP] / Mp
     else:
         for i in range(4):
             k[K_MT + i] = ft * mm[i] / Mm
         k[K_HT] = ft * hm
         k[K_LIQ] = ft * st[S_LIQM] / Mm
         k[K_PREP] = ft * st[S_PREPM] / Mm
+    # turbulent exchange through the throat (ThroatParams.exchange_per_deg): equal and opposite flows of
+    # x = c_x M_p per degree, each carrying its upstream chamber's gas and fuel in proportion to what it holds
+    # (no net mass; the net species, enthalpy and fuel transfer is added to the throat flow); from the start of
+    # combustion (the jet) to EVO only
+    ph = phi % 720.0
+    if P[P_XCH] > 0.0 and st[S_BURNC] > 0.0 and ph < P[P_EVO]:
+        x = P[P_XCH] * Mp * omega / DEG
+        for i in range(4):
+            k[K_MT + i] += x * (mp[i] / Mp - mm[i] / Mm)
+        k[K_HT] += x * (hp - hm)
+        k[K_LIQ] += x * (st[S_LIQP] / Mp - st[S_LIQM] / Mm)
+        k[K_PREP] += x * (st[S_PREPP] / Mp - st[S_PREPM] / Mm)
+        k[K_XS] = x
+    else:
+        k[K_XS] = 0.0
     # Annand heat transfer (Eq. 4), Re with the mean piston speed
     sp = P[P_STROKE] * omega / math.pi
     crad = P[P_CRAD] if rad_on else 0.0
@@ -218,12 +249,32 @@ def _rates(P, phi, omega, st, man_i, man_e, rad_on, k, mm, mp, hc, new_hc, dt_li
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _substeps(P, phi, omega, st, man_i, man_e, mm, mp, injecting):
-    """Sub-steps for the coming degree from the stiffness bound of the flows (deterministic).
+def _combustion_substeps(P, st, injecting):
+    """Minimum sub-steps of the coming degree: min_substeps_combustion while injecting or burning at least
+    BURN_FULL_KG_PER_DEG (last degree), in proportion to the burn rate between BURN_ACTIVE and BURN_FULL (the
+    slow tail of a preparation-controlled burn), min_substeps_per_deg otherwise."""
+    nmin = int(P[P_NMIN])
+    b = st[S_BURNLAST]
+    if injecting or b >= BURN_FULL_KG_PER_DEG:
+        return max(nmin, int(P[P_NMINC]))
+    if b > BURN_ACTIVE_KG_PER_DEG:
+        return max(nmin, int(math.ceil(P[P_NMINC] * b / BURN_FULL_KG_PER_DEG)))
+    return nmin
 
-    With the flux limiter on, the flows need no bound: the minimum (combustion: the larger minimum)."""
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _substeps(P, phi, omega, st, man_i, man_e, mm, mp, injecting):
+    """Sub-steps for the coming degree from the flows' stiffness bound (deterministic). With the flux limiter
+    on, the minimum (_combustion_substeps), except in the valve overlap, where the limiter would throttle the
+    through-flow intake -> cylinder -> exhaust: there the stiffness bound with P_OVLALLOW x stability factor."""
+    overlap_allow = 0.0
     if P[P_THRLIM] > 0.0:
-        return int(P[P_NMINC]) if (st[S_BURNLAST] > BURN_ACTIVE_KG_PER_DEG or injecting) else int(P[P_NMIN])
+        ph = phi % 720.0
+        ovl = P[P_OVLALLOW] > 0.0 and (valve_lift(ph, P[P_IVO], P[P_IVC], 1.0, P[P_CAM:P_CAM + NCAM]) > 0.0
+                                       and valve_lift(ph, P[P_EVO], P[P_EVC], 1.0, P[P_CAM:P_CAM + NCAM]) > 0.0)
+        if not ovl:
+            return _combustion_substeps(P, st, injecting)
+        overlap_allow = P[P_OVLALLOW]
     for i in range(4):
         mm[i] = st[S_MM + i]
         mp[i] = st[S_MP + i]
@@ -240,19 +291,22 @@ def _substeps(P, phi, omega, st, man_i, man_e, mm, mp, injecting):
     lin = P[P_LIN]
     g = 1.4
     # largest lift over the degree is bounded by the lift at phi and phi + 1; take the larger
-    li = max(valve_lift(phi, P[P_IVO], P[P_IVC], P[P_LI]), valve_lift(phi + 1.0, P[P_IVO], P[P_IVC], P[P_LI]))
-    le = max(valve_lift(phi, P[P_EVO], P[P_EVC], P[P_LE]), valve_lift(phi + 1.0, P[P_EVO], P[P_EVC], P[P_LE]))
-    a_i = valve_effective_area(li, P[P_DI], P[P_NI], P[P_CD0], P[P_CD1], P[P_LDF])
-    a_e = valve_effective_area(le, P[P_DE], P[P_NE], P[P_CD0], P[P_CD1], P[P_LDF])
+    cam = P[P_CAM:P_CAM + NCAM]
+    li = max(valve_lift(phi, P[P_IVO], P[P_IVC], P[P_LI], cam),
+             valve_lift(phi + 1.0, P[P_IVO], P[P_IVC], P[P_LI], cam))
+    le = max(valve_lift(phi, P[P_EVO], P[P_EVC], P[P_LE], cam),
+             valve_lift(phi + 1.0, P[P_EVO], P[P_EVC], P[P_LE], cam))
+    a_i = valve_effective_area(li, P[P_DI], P[P_NI], P[P_CDI:P_CDI + CDN], P[P_CDI + CDN:P_CDI + 2 * CDN],
+                               P[P_CDI + 2 * CDN])
+    a_e = valve_effective_area(le, P[P_DE], P[P_NE], P[P_CDE:P_CDE + CDN], P[P_CDE + CDN:P_CDE + 2 * CDN],
+                               P[P_CDE + 2 * CDN])
     gi = linear_conductance(a_i, max(pm, man_i[M_P]), min(tm, man_i[M_T]), rm / Mm, g, lin)
     ge = linear_conductance(a_e, max(pm, man_e[M_P]), min(tm, man_e[M_T]), rm / Mm, g, lin)
     gt = linear_conductance(P[P_CDA_THR], max(pm, pp), min(tm, tp), rm / Mm, g, lin)
     lam = g * pm / Mm * (gi + ge + gt) + g * pp / Mp * gt      # 1/s
     dt_deg = DEG / omega
-    n = int(math.ceil(lam * dt_deg / P[P_STAB]))
-    nmin = int(P[P_NMIN])
-    if st[S_BURNLAST] > BURN_ACTIVE_KG_PER_DEG or injecting:
-        nmin = max(nmin, int(P[P_NMINC]))     # combustion: ignition is stiff in T, resolve it
+    n = int(math.ceil(lam * dt_deg / (P[P_STAB] * overlap_allow if overlap_allow > 0.0 else P[P_STAB])))
+    nmin = _combustion_substeps(P, st, injecting)     # combustion: ignition is stiff in T, resolve it
     nmax = int(P[P_NMAX])
     if n < nmin:
         n = nmin
@@ -268,10 +322,9 @@ def _combustion(P, st, k, at, hdeg, dt, n_rpm, fp, fb, phi):
     integrated exactly at fixed constants; burning capped by the O2 available (with a margin for the O2
     the flows of rate vector k remove during dt).
 
-    [A] Preparation and burning happen only in the closed part of the cycle, IVC < φ < EVO: fuel still
-    unburned at EVO stays in the pools (the valves carry no fuel) and burns in the next compression with
-    the fresh charge, instead of burning with the intake air (which would heat the charge and choke the
-    breathing after a rich cycle)."""
+    Preparation and burning happen only in the closed part of the cycle, IVC < φ < EVO; the fuel still
+    unburned at EVO leaves with the exhaust (run_block empties the pools there, O_FUEX), so no fuel is
+    carried into the next cycle."""
     fb[0] = 0.0
     fb[1] = 0.0
     fp[0] = 0.0
@@ -468,10 +521,17 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
                 out[O_SI, d] += dmi_t * (man_i[M_S] if dmi_t > 0.0 else s_main)
             if dme_t != 0.0:
                 out[O_SE, d] += dme_t * (s_main if dme_t > 0.0 else man_e[M_S])
+            s_pre = 0.0
+            if k2[K_XS] > 0.0 or dmt_t > 0.0:
+                s_pre = mix_s(k2[K_TP], k2[K_PP], mp) / Mp
             if dmt_t > 0.0:
-                out[O_ST, d] += dmt_t * mix_s(k2[K_TP], k2[K_PP], mp) / Mp
+                out[O_ST, d] += dmt_t * s_pre
             elif dmt_t < 0.0:
                 out[O_ST, d] += dmt_t * s_main
+            if k2[K_XS] > 0.0:
+                if s_main == 0.0:
+                    s_main = mix_s(k2[K_TM], k2[K_PM], mm) / Mm
+                out[O_ST, d] += dt * k2[K_XS] * (s_pre - s_main)
             # ---- friction at the sub-step midpoint
             f_piston = (k2[K_PM] - P[P_PCC]) * P[P_APIST] - P[P_MREC] * omega * omega * k2[K_D2S]
             lir = k2[K_LI] / P[P_LI]
@@ -514,6 +574,13 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
         out[O_TQF, d] = tq_f
         out[O_NSUB, d] = nsub
         st[S_BURNLAST] = out[O_FBM, d] + out[O_FBP, d]
+        if phi_a < P[P_EVO] <= phi_b:
+            # EVO: the fuel not burned by now (both chambers, liquid and prepared) leaves with the exhaust
+            # gas (counted here, its energy and availability are the exhaust's); nothing enters the next cycle
+            out[O_FUEX, d] = st[S_LIQM] + st[S_PREPM] + st[S_LIQP] + st[S_PREPP]
+            st[S_LIQM] = st[S_PREPM] = st[S_LIQP] = st[S_PREPP] = 0.0
+            st[S_MIM] = st[S_MIP] = 0.0
+            out[O_LIQM, d] = out[O_PREPM, d] = out[O_LIQP, d] = out[O_PREPP, d] = 0.0
         if phi_b >= 720.0:
             st[S_BURNC] = 0.0
 
@@ -528,5 +595,5 @@ from sim_core.numba_cache import guard as _guard  # noqa: E402
 from sim_core.properties import thermo as _thermo  # noqa: E402
 
 # the kernels inline the jitted callees of these modules: a change there must recompile them
-_guard("cylinder_kernel", [_temperature, _limit, _rates, _substeps, _combustion, run_block],
+_guard("cylinder_kernel", [_temperature, _slope, _damp, _combustion_substeps, _rates, _substeps, _combustion, run_block],
        [_combustion_mod, _flow, _friction, _fps, _geometry, _heat_transfer, _thermo])

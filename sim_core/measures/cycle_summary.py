@@ -35,7 +35,7 @@ def summarize_cycle(blocks, start_time_s: float, swept_volume_m3: float, full_lo
     tl = mean(sh, "load_torque_nm")
     t_end = float(sh[-1].time_s[-1])
     t_start = float(start_time_s)
-    work, fuel, pmax_m, pmax_p = (np.zeros(N_CYLINDERS) for _ in range(4))
+    work, fuel, pmax_m, pmax_p, unburned = (np.zeros(N_CYLINDERS) for _ in range(5))
     # engine and friction torque of the cycle from the cylinders' own outputs (the shaft sees them one block
     # later); the load torque is what the brake absorbed in the cycle
     te = tf = 0.0
@@ -43,6 +43,8 @@ def summarize_cycle(blocks, start_time_s: float, swept_volume_m3: float, full_lo
         recs = [b.cylinders[i] for b in blocks]
         work[i] = float(cat([r.work_j for r in recs]).sum())
         fuel[i] = float(cat([r.fuel_injected_kg for r in recs]).sum())
+        ub = [u for u in (getattr(r, "fuel_unburned_exhausted_kg", None) for r in recs) if u is not None]
+        unburned[i] = float(cat(ub).sum()) if ub else 0.0
         pmax_m[i] = float(cat([r.main_p_pa for r in recs]).max())
         pmax_p[i] = float(cat([r.pre_p_pa for r in recs]).max())
         te += float(cat([r.gas_torque_nm + r.inertia_torque_nm for r in recs]).sum()) / n
@@ -64,6 +66,10 @@ def summarize_cycle(blocks, start_time_s: float, swept_volume_m3: float, full_lo
         "torque_nm": torque, "load_torque_nm": tl, "friction_torque_nm": tf,
         "power_kw": brake_work / dur * 1e-3 if dur > 0 else math.nan,
         "fuel_kg": fuel_tot, "fuel_mg_per_cyl": fuel_tot / N_CYLINDERS * 1e6,
+        # fuel unburned at EVO in this cycle (all cylinders): it leaves with the exhaust gas, carrying its
+        # chemical energy (LHV) and availability (a_fch) out of the cylinders
+        "fuel_unburned_at_evo_kg": float(unburned.sum()),
+        "fuel_unburned_at_evo_pct": 100.0 * float(unburned.sum()) / fuel_tot if fuel_tot > 0 else math.nan,
         "bsfc_g_per_kwh": fuel_tot * 1e3 / (brake_work / 3.6e6) if brake_work > 0 else math.nan,
         "boost_bar": mean(ai, "intake_p_pa") * 1e-5, "exhaust_bar": mean(ai, "exhaust_p_pa") * 1e-5,
         "tc_speed_rpm": mean(ai, "tc_speed_rad_s") * RPM_PER_RAD_S,

@@ -78,12 +78,12 @@ class BlockOutputs:
 
 
 class _CylCycle:
-    __slots__ = ("cycle", "n", "work", "fuel", "burned", "pmax_m", "phi_m", "pmax_p")
+    __slots__ = ("cycle", "n", "work", "fuel", "burned", "unburned", "pmax_m", "phi_m", "pmax_p")
 
     def __init__(self, cycle: int):
         self.cycle = cycle
         self.n = 0
-        self.work = self.fuel = self.burned = 0.0
+        self.work = self.fuel = self.burned = self.unburned = 0.0
         self.pmax_m = self.pmax_p = 0.0
         self.phi_m = math.nan
 
@@ -92,7 +92,7 @@ class _Chunk:
     """The per-degree arrays of one cylinder over several blocks, concatenated (only what the summaries use)."""
 
     __slots__ = ("cycle", "crank_angle_deg", "main_p_pa", "pre_p_pa", "work_j", "fuel_injected_kg", "burned_kg",
-                 "engine_torque_nm", "friction_torque_nm")
+                 "engine_torque_nm", "friction_torque_nm", "unburned_kg")
 
     def __init__(self, recs: Sequence[CylinderOutput]):
         cat = np.concatenate
@@ -105,6 +105,8 @@ class _Chunk:
         self.burned_kg = cat([r.main_fuel_burned_kg for r in recs]) + cat([r.pre_fuel_burned_kg for r in recs])
         self.engine_torque_nm = cat([r.gas_torque_nm for r in recs]) + cat([r.inertia_torque_nm for r in recs])
         self.friction_torque_nm = cat([r.friction_torque_nm for r in recs])
+        self.unburned_kg = cat([np.zeros(len(r.cycle)) if getattr(r, "fuel_unburned_exhausted_kg", None) is None
+                                else r.fuel_unburned_exhausted_kg for r in recs])
 
 
 class Plant:
@@ -139,6 +141,7 @@ class Plant:
         self._pending = schedule.commands_by_cylinder(self.prev.pump)
         # mass bookkeeping
         self._fuel_closed = 0.0                 # fuel injected in the closed engine cycles
+        self._fuel_exhausted_closed = 0.0       # fuel unburned at EVO (left with the exhaust), closed cycles
         self._m0 = self.system_mass(self.prev)
         self._air0 = float(self.prev.air.air_in_kg[-1])
         self._exh0 = float(self.prev.air.exhaust_out_kg[-1])
@@ -195,11 +198,18 @@ class Plant:
         return self._fuel_closed + sum(float(o.fuel_injected_kg.sum()) for blk in self._cycle_blocks
                                        for o in blk.cylinders)
 
+    @property
+    def fuel_exhausted_total(self) -> float:
+        """Fuel unburned at EVO since theta = 0, gone with the exhaust (kg)."""
+        return self._fuel_exhausted_closed + sum(float(getattr(o, "fuel_unburned_exhausted_kg", None).sum())
+                                                 for blk in self._cycle_blocks for o in blk.cylinders
+                                                 if getattr(o, "fuel_unburned_exhausted_kg", None) is not None)
+
     def mass_residual(self, b: BlockOutputs | None = None) -> float:
-        """M(k) - M(-1) - (air in - exhaust out + fuel injected) after block ``b`` (kg)."""
+        """M(k) - M(-1) - (air in - exhaust out + fuel injected - unburned fuel exhausted) after block ``b``."""
         b = b or self.prev
         boundary = (float(b.air.air_in_kg[-1]) - self._air0 - (float(b.air.exhaust_out_kg[-1]) - self._exh0)
-                    + self.fuel_injected_total)
+                    + self.fuel_injected_total - self.fuel_exhausted_total)
         return self.system_mass(b) - self._m0 - boundary
 
     # ------------------------------------------------------------------------------------------------
@@ -269,6 +279,7 @@ class Plant:
         acc.work += float(o.work_j[sl].sum())
         acc.fuel += float(o.fuel_injected_kg[sl].sum())
         acc.burned += float(o.burned_kg[sl].sum())
+        acc.unburned += float(o.unburned_kg[sl].sum())
         j = int(np.argmax(pm))
         if pm[j] > acc.pmax_m:
             acc.pmax_m = float(pm[j])
@@ -282,6 +293,7 @@ class Plant:
         self.cylinder_cycles.append({
             "cylinder": i + 1, "cycle": acc.cycle, "end_deg": end_deg, "complete": int(acc.n == 720),
             "imep_bar": acc.work / self.vd * 1e-5, "fuel_mg": acc.fuel * 1e6, "fuel_burned_mg": acc.burned * 1e6,
+            "fuel_unburned_at_evo_mg": acc.unburned * 1e6,
             "pmax_main_bar": acc.pmax_m * 1e-5, "pmax_main_phi_deg": acc.phi_m, "pmax_pre_bar": acc.pmax_p * 1e-5,
             "injection_start_deg": cmd.start_deg if cmd else math.nan,
             "injection_duration_deg": cmd.duration_deg if cmd else math.nan,
@@ -302,6 +314,7 @@ class Plant:
         summary = {"cycle": len(self.cycles), "start_deg": start_deg, "end_deg": end_deg}
         summary.update(summarize_cycle(blocks, t_start, self.vd, load_fraction))
         self._fuel_closed += summary["fuel_kg"]
+        self._fuel_exhausted_closed += summary["fuel_unburned_at_evo_kg"]
         t_end, dur = summary["time_s"], summary["duration_s"]
         air_now = float(b.air.air_in_kg[-1])
         resid = self.mass_residual(b)

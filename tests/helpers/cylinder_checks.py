@@ -41,8 +41,9 @@ def closure(rec: CylinderOutput, i0: int, i1: int) -> dict:
                   + rec.pre_fuel_prepared_kg[i0])
     fuel_pool1 = (rec.main_fuel_liquid_kg[i1] + rec.main_fuel_prepared_kg[i1] + rec.pre_fuel_liquid_kg[i1]
                   + rec.pre_fuel_prepared_kg[i1])
-    fuel_res = inj - fb_m - fb_p - (fuel_pool1 - fuel_pool0)
-    return {"mass_residual_kg": mass_res, "mass_throughput_kg": m_in + max(m1, m0),
+    exhausted = rec.fuel_unburned_exhausted_kg[sl].sum()     # unburned at EVO, gone with the exhaust
+    fuel_res = inj - fb_m - fb_p - exhausted - (fuel_pool1 - fuel_pool0)
+    return {"fuel_unburned_exhausted_kg": exhausted,"mass_residual_kg": mass_res, "mass_throughput_kg": m_in + max(m1, m0),
             "main_energy_residual_j": res_m, "pre_energy_residual_j": res_p,
             "fuel_energy_j": thermo.LHV_J_PER_KG * inj, "fuel_residual_kg": fuel_res,
             "work_j": w, "heat_main_j": q_m, "heat_pre_j": q_p, "fuel_injected_kg": inj,

@@ -13,3 +13,4 @@ Flow throat                     # throat holes, prechamber -> main chamber
 float64[] gas_torque_nm         # gas-pressure torque, mean over the degree [N m]
 float64[] inertia_torque_nm     # reciprocating inertia torque, mean over the degree [N m]
 float64[] friction_torque_nm    # friction torque (Rezeka-Henein), mean over the degree [N m], positive = resisting
+float64[] fuel_unburned_exhausted_kg  # fuel unburned at EVO (both chambers), leaving with the exhaust [kg]

@@ -1,12 +1,15 @@
 """sim_core.cylinder.geometry: slider-crank volumes, derived Table 1 values, valve lift and areas."""
 import math
 
+import numpy as np
 import pytest
 
 from sim_core.config import ConfigError, from_dict
 from sim_core.cylinder.geometry import (
     EngineGeometry,
+    cam_vector,
     load_geometry,
+    polydyne_coefficients,
     piston_kinematics,
     valve_effective_area,
     valve_lift,
@@ -65,29 +68,95 @@ def test_liner_height(g):
     assert x_tdc == pytest.approx(g.main_clearance_volume_m3 / g.piston_area_m2)
 
 
-def test_valve_lift_curve(g):
-    lmax = 0.013
-    assert valve_lift(g.ivo_deg, g.ivo_deg, g.ivc_deg, lmax) == 0.0
+@pytest.fixture(scope="module")
+def valves():
+    from sim_core.config import CONFIG_DIR, read_yaml
+    from sim_core.cylinder.geometry import ValveParams
+
+    return from_dict(ValveParams, read_yaml(CONFIG_DIR / "engine.yaml")["valves"], "valves")
+
+
+def _lift_curve(g, valves, lmax):
+    """Lift of the configured cam over the intake period extended by the ramps, 0.01 deg resolution."""
+    cam = cam_vector(valves)
     dur = (g.ivc_deg - g.ivo_deg) % 720
+    n = int(100 * (dur + 2 * valves.ramp_deg + 2)) + 1
+    x = np.linspace(-valves.ramp_deg - 1.0, dur + valves.ramp_deg + 1.0, n)
+    lift = np.array([valve_lift((g.ivo_deg + xi) % 720, g.ivo_deg, g.ivc_deg, lmax, cam) for xi in x])
+    return x, lift, dur
+
+
+def test_polydyne_coefficients_close_the_flank():
+    """g(w) = 1 + c2 w^2 + cp w^p + cq w^(p+4) + cr w^(p+8): g and its first three derivatives vanish at
+    w = 1; p = 10 gives the classical 2-10-14-18 polydyne (-1.640625, 1.96875, -1.875, 0.546875)."""
+    assert polydyne_coefficients(10) == pytest.approx((-1.640625, 1.96875, -1.875, 0.546875), rel=1e-12)
+    for p in (10, 24, 40):
+        c = np.array(polydyne_coefficients(p))
+        pw = np.array([2.0, p, p + 4.0, p + 8.0])
+        assert 1.0 + c.sum() == pytest.approx(0.0, abs=1e-12)
+        assert (c * pw).sum() == pytest.approx(0.0, abs=1e-9)
+        assert (c * pw * (pw - 1)).sum() == pytest.approx(0.0, abs=1e-7)
+        assert (c * pw * (pw - 1) * (pw - 2)).sum() == pytest.approx(0.0, abs=1e-5)
+
+
+def test_cam_lift_properties(g, valves):
+    """Configured cam: closed outside the period and its ramps, symmetric, maximum lift at mid-period,
+    monotonic flanks, lash ramps of the configured height at the Table 1 timing angles, continuous lift,
+    bounded flank velocity, a gentle flank start, and fuller than a half-cosine of the same duration."""
+    lmax = valves.intake_max_lift_m
+    x, lift, dur = _lift_curve(g, valves, lmax)
     assert dur == pytest.approx(291.0)
-    mid = (g.ivo_deg + dur / 2) % 720
-    assert valve_lift(mid, g.ivo_deg, g.ivc_deg, lmax) == pytest.approx(lmax)
-    assert valve_lift(100.0, g.ivo_deg, g.ivc_deg, lmax) == 0.0          # compression: closed
-    assert valve_lift(200.0, g.evo_deg, g.evc_deg, 0.0125) == 0.0        # expansion: exhaust closed
-    assert valve_lift(400.0, g.evo_deg, g.evc_deg, 0.0125) > 0.0
-    # quarter of the open period: (1 - cos(pi/2))/2 = 1/2
-    q = (g.ivo_deg + dur / 4) % 720
-    assert valve_lift(q, g.ivo_deg, g.ivc_deg, lmax) == pytest.approx(0.5 * lmax)
+    assert lift.min() == 0.0 and lift.max() == pytest.approx(lmax, rel=1e-9)
+    assert lift[x < -valves.ramp_deg].max() == 0.0 and lift[x > dur + valves.ramp_deg].max() == 0.0
+    assert np.allclose(lift, lift[::-1], atol=1e-9 * lmax)                      # symmetric
+    assert x[np.argmax(lift)] == pytest.approx(dur / 2, abs=0.01)
+    rising = lift[(x >= -valves.ramp_deg) & (x <= dur / 2)]
+    assert np.all(np.diff(rising) >= -1e-15)                                    # monotonic opening
+    cam = cam_vector(valves)
+    at_open = valve_lift(g.ivo_deg, g.ivo_deg, g.ivc_deg, lmax, cam)
+    assert at_open == pytest.approx(valves.ramp_height_fraction * lmax, rel=1e-9)
+    v = np.diff(lift) / np.diff(x)                                              # m/deg
+    assert np.abs(np.diff(lift)).max() < 0.002 * lmax                           # continuous at 0.01 deg
+    ramp_v = valves.ramp_height_fraction * lmax / valves.ramp_deg
+    flank = (x[1:] > 1.0) & (x[1:] < dur - 1.0)
+    assert np.abs(v[flank]).max() < 0.05 * lmax                                 # < 5 % of L_max per deg
+    near_open = (x[1:] > 0.0) & (x[1:] < 0.5)
+    assert np.abs(v[near_open]).max() < 2.0 * ramp_v + 1e-12                    # the flank starts gently
+    assert np.trapezoid(lift, x) > 1.2 * 0.5 * lmax * dur                       # fuller than a half-cosine
+
+
+def test_valve_closed_outside_its_period(g, valves):
+    cam = cam_vector(valves)
+    assert valve_lift(100.0, g.ivo_deg, g.ivc_deg, 0.013, cam) == 0.0          # compression: closed
+    assert valve_lift(200.0, g.evo_deg, g.evc_deg, 0.0125, cam) == 0.0         # expansion: exhaust closed
+    assert valve_lift(400.0, g.evo_deg, g.evc_deg, 0.0125, cam) > 0.0
 
 
 def test_valve_effective_area():
     d = 0.05
-    assert valve_effective_area(0.0, d, 1, 0.7, 0.5, 0.25) == 0.0
-    full = valve_effective_area(0.013, d, 1, 0.7, 0.5, 0.25)
+    ld = np.array([0.0, 0.1, 0.25, 0.0, 0.0, 0.0, 0.0, 0.0])
+    cd = np.array([0.7, 0.6, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0])
+    assert valve_effective_area(0.0, d, 1, ld, cd, 3) == 0.0
+    full = valve_effective_area(0.013, d, 1, ld, cd, 3)                         # L/D 0.26: beyond the table
     assert full == pytest.approx(0.5 * math.pi * d * 0.013)
-    small = valve_effective_area(0.001, d, 2, 0.7, 0.5, 0.25)
-    cd = 0.7 + (0.5 - 0.7) * (0.001 / d) / 0.25
-    assert small == pytest.approx(2 * cd * math.pi * d * 0.001)
+    small = valve_effective_area(0.001, d, 2, ld, cd, 3)                        # L/D 0.02
+    assert small == pytest.approx(2 * (0.7 - 0.1 * 0.02 / 0.1) * math.pi * d * 0.001)
+    mid = valve_effective_area(0.0075, d, 1, ld, cd, 3)                         # L/D 0.15
+    assert mid == pytest.approx((0.6 - 0.1 * 0.05 / 0.15) * math.pi * d * 0.0075)
+
+
+def test_cd_table_validation():
+    from sim_core.cylinder.geometry import ValveParams
+
+    base = dict(intake_diameter_m=0.05, intake_max_lift_m=0.013, exhaust_diameter_m=0.045,
+                exhaust_max_lift_m=0.0125)
+    v = from_dict(ValveParams, base, "valves")
+    assert v.cd_table("intake") == ([0.0, 0.25], [0.7, 0.5])                    # linear fallback
+    with pytest.raises(ConfigError, match="valves.exhaust_cd_points"):
+        from_dict(ValveParams, {**base, "exhaust_cd_ld_points": [0.0, 0.1], "exhaust_cd_points": [0.7]}, "valves")
+    with pytest.raises(ConfigError, match="valves.intake_cd_ld_points"):
+        from_dict(ValveParams, {**base, "intake_cd_ld_points": [0.1, 0.05], "intake_cd_points": [0.7, 0.6]},
+                  "valves")
 
 
 def test_validation_rejects_bad_geometry():

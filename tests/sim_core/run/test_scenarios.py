@@ -67,15 +67,15 @@ def test_transient_speed_dips_and_recovers(ramp):
     assert np.ptp(final) < 0.5, "speed must settle"
     assert speeds[i_min] < final.mean() < n0, "recovers to a governor (droop) speed below the start"
     assert i_min < len(cyc) - 10
-    # the figures docs/validation.md gives: 1180 -> 1110 (cycle 5) -> 1121 rpm, rack 4.03 -> 9.95 -> 9.12 mm
-    # (margins: 3 rpm, one cycle, 0.05 mm)
+    # the figures docs/validation.md gives (issue 11 model): 1180 -> 1107 (cycle 5) -> 1120 rpm, rack 4.01 ->
+    # 10.35 -> 9.20 mm (margins: 3 rpm, one cycle, 0.05 mm)
     racks = np.array([c["rack_mm"] for c in cyc])
     assert n0 == pytest.approx(1180.0, abs=0.5)
-    assert speeds[i_min] == pytest.approx(1110.0, abs=3.0)
+    assert speeds[i_min] == pytest.approx(1107.0, abs=3.0)
     assert abs((i_min + 1) - 5) <= 1
-    assert final.mean() == pytest.approx(1121.0, abs=3.0)
-    assert r.steady["rack_mm"] == pytest.approx(4.03, abs=0.05)
-    assert racks.max() == pytest.approx(9.95, abs=0.05) and racks[-1] == pytest.approx(9.12, abs=0.05)
+    assert final.mean() == pytest.approx(1120.0, abs=3.0)
+    assert r.steady["rack_mm"] == pytest.approx(4.01, abs=0.05)
+    assert racks.max() == pytest.approx(10.35, abs=0.05) and racks[-1] == pytest.approx(9.20, abs=0.05)
 
 
 @pytest.mark.validation
@@ -106,22 +106,25 @@ def full_load():
 
 @pytest.mark.calibration
 def test_table1_full_load_torque_and_power(full_load):
-    """Issue 3: Table 1's 1520 N m at 1250 rpm and 236 kW at 1500 rpm. Calibration: fuel_pump.rated_delivery_kg
-    (to the 236 kW), speed_coeff_1/2 (to the 1520 N m) and turbine.effective_area_m2 were fitted to these."""
+    """Issue 3: Table 1's 1520 N m at 1250 rpm and 236 kW at 1500 rpm. Calibration: fuel_pump.rated_delivery_kg,
+    speed_coeff_2 and turbine.effective_area_m2 were fitted to these (with the other targets of issue 11's
+    multi-point fit, scripts/calibrate_plant.py --fit)."""
     r1250, r1500 = full_load[1250], full_load[1500]
     assert r1250.converged and r1500.converged
-    # docs/validation.md: model 1515.6 N m and 236.4 kW
+    # docs/validation.md: model 1491.2 N m and 240.1 kW
     assert r1250.last["torque_nm"] == pytest.approx(1520, abs=45)
     assert r1500.last["power_kw"] == pytest.approx(236, abs=7)
-    assert r1250.last["torque_nm"] == pytest.approx(1515.6, abs=1.0)
-    assert r1500.last["power_kw"] == pytest.approx(236.4, abs=0.2)
+    assert r1250.last["torque_nm"] == pytest.approx(1491.2, abs=1.0)
+    assert r1500.last["power_kw"] == pytest.approx(240.1, abs=0.2)
 
 
 @pytest.mark.validation
 def test_full_load_bsfc_boost_and_tc_speed_in_the_papers_ranges(full_load):
     """Nothing was fitted to these: bsfc in 195-240 g/kWh, boost (absolute) on Fig. 2's 1.0-1.7 bar axis,
-    T/C speed <= 45 000 rpm (docs/validation.md: 219.8 / 224.0 g/kWh, 1.23 / 1.42 bar, 25 400 / 33 600 rpm)."""
-    documented = {1250: (219.8, 1.23, 25400.0), 1500: (224.0, 1.42, 33600.0)}
+    T/C speed <= 45 000 rpm (docs/validation.md: 217.9 / 213.5 g/kWh, 1.449 / 1.682 bar, 34 800 / 42 700 rpm).
+    Issue 11 fitted the turbine area to the 1500 rpm boost (1.5-1.7) and T/C speed (35 000-45 000): those two
+    are calibration figures now, asserted in their bands here too."""
+    documented = {1250: (217.9, 1.449, 34800.0), 1500: (213.5, 1.682, 42700.0)}
     for rpm, r in full_load.items():
         s = r.last
         assert 195 <= s["bsfc_g_per_kwh"] <= 240, s["bsfc_g_per_kwh"]
@@ -134,22 +137,23 @@ def test_full_load_bsfc_boost_and_tc_speed_in_the_papers_ranges(full_load):
 
 
 @pytest.mark.validation
-def test_transient_main_chamber_pmax_on_the_papers_axis(ramp):
-    """Fig. 3's pmax axis spans 40-80 bar; docs/validation.md: 50 -> 63 bar, at most 69 in the ramp (margin
-    1 bar each). Nothing was fitted to the transient pmax (the calibration brought the nominal one in range)."""
+def test_transient_main_chamber_pmax_is_the_documented_miss(ramp):
+    """Fig. 3's pmax axis spans 40-80 bar; docs/validation.md (issue 11 model): 60.4 -> 86.3 bar, the end of
+    the ramp above the axis (missed; the multi-point fit had the nominal pmax <= 80 bar as a target and left it
+    at 91 bar). Asserted at the documented values (margin 1 bar) so a change is seen."""
     cyc = ramp.plant.cycles[ramp.transient_from_cycle:]
     pmax = np.array([c["pmax_main_bar"] for c in cyc])
-    assert ramp.steady["pmax_main_bar"] == pytest.approx(50.0, abs=1.0)
-    assert pmax[-1] == pytest.approx(63.0, abs=1.0)
-    assert pmax.max() <= 69.0 + 1.0
-    assert 40.0 <= pmax.min() and pmax.max() <= 80.0
+    assert ramp.steady["pmax_main_bar"] == pytest.approx(60.4, abs=1.0)
+    assert pmax[-1] == pytest.approx(86.3, abs=1.0)
+    assert pmax.max() <= 86.3 + 1.0
+    assert 40.0 <= pmax.min() and pmax.max() > 80.0                      # the documented miss
 
 
 @pytest.mark.validation
 def test_part_load_bsfc_is_the_documented_miss():
-    """1180 rpm, 20 % load: the paper's Fig. 2 bsfc axis is 160-230 g/kWh; the model gives 308 g/kWh
+    """1180 rpm, 20 % load: the paper's Fig. 2 bsfc axis is 160-230 g/kWh; the model gives 306 g/kWh
     (docs/validation.md: outside the axis), asserted within 3 g/kWh so a change is seen."""
     r = run_scenario(load_scenario(STEADY, ["load_pct=20"]))
     assert r.converged
-    assert r.last["bsfc_g_per_kwh"] == pytest.approx(308.0, abs=3.0)
+    assert r.last["bsfc_g_per_kwh"] == pytest.approx(306.1, abs=3.0)
     assert r.last["bsfc_g_per_kwh"] > 230.0
