@@ -26,7 +26,8 @@ fuel_pump:                    # sim_core.fuel_system.fuel_pump.FuelPumpParams  (
   rated_speed_rpm: 1500.0     # Table 1
   zero_delivery_rack_mm: 2.0  # assumed: effective stroke that only compresses the line (no needle lift)
   # delivery factor 1 + a1 d + a2 d^2, d = N/1500 - 1. a1 from the first plant calibration (1000 rpm's assumed
-  # 1400 N m with a2 = -1.26; not refitted); a2 fitted with the rest (Table 1's 1520 N m at 1250 rpm)
+  # 1400 N m with a2 = -1.26; not refitted); a2 fitted with the rest (Table 1's 1520 N m at 1250 rpm): the
+  # factor is 0.9955 at 1250 rpm and 0.936 at 1000 rpm
   speed_coeff_1: -0.138
   # fitted (scripts/calibrate_plant.py --fit, issue 11) to every target of docs/validation.md 'Multi-point calibration' at once
   speed_coeff_2: -0.99

@@ -144,7 +144,9 @@ def test_dynamic_air_path_settles_on_the_quasi_steady_match(rpm, fuel_mg, t_in):
     shaft = clock.initial()
     out = ap.initial_output()
     K = 10
-    for k in range(80 * 72):
+    # 200 cycles: with the issue-11 turbine area (1.915e-3 m2) the 205 mg point runs at ~1.8 bar boost and its
+    # T/C speed settles more slowly (80 cycles left it 8e-4 short of the match)
+    for k in range(200 * 72):
         out = ap.advance_flows(BlockWindow(k, K * k, K), shaft, *toy_engine_flows(out, K, fuel_mg * 1e-6, t_in))
         shaft = clock.block(K)
     # start the solver 3 % off the dynamic end state (it must find the equations' root, not stay put)

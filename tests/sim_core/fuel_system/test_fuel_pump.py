@@ -22,17 +22,18 @@ def make(block_deg=1, rack=None, speed=W_RATED):
 def test_delivery_map_in_closed_form():
     """The delivery map of MODEL.md 5 as config/engine.yaml documents it: linear in the effective rack stroke
     (zero at zero_delivery_rack_mm, the rated delivery at the full-load stop and rated speed) times the speed
-    factor 1 + a1 d + a2 d^2, d = N/1500 - 1, which the comments give as 0.988 at 1250 rpm and 0.906 at 1000."""
+    factor 1 + a1 d + a2 d^2, d = N/1500 - 1, which the comments give as 0.9955 at 1250 rpm and 0.936 at 1000
+    (a2 = -0.99 from issue 11's multi-point fit)."""
     pump = make()
     z0, zfl = FP.zero_delivery_rack_mm, GP.full_load_stop_mm
     rated = FP.rated_delivery_kg
     assert pump.delivery_kg(zfl, 1500.0) == pytest.approx(rated, rel=1e-12)
-    assert pump.delivery_kg(zfl, 1250.0) / rated == pytest.approx(0.988, abs=5e-4)
-    assert pump.delivery_kg(zfl, 1000.0) / rated == pytest.approx(0.906, abs=5e-4)
+    assert pump.delivery_kg(zfl, 1250.0) / rated == pytest.approx(0.9955, abs=5e-4)
+    assert pump.delivery_kg(zfl, 1000.0) / rated == pytest.approx(0.936, abs=5e-4)
     for z in (z0 + 0.25 * (zfl - z0), 0.5 * (z0 + zfl), 9.0):
         for n in (1000.0, 1180.0, 1250.0, 1500.0):
             d = n / 1500.0 - 1.0
-            expected = rated * (z - z0) / (zfl - z0) * (1.0 - 0.138 * d - 1.26 * d * d)
+            expected = rated * (z - z0) / (zfl - z0) * (1.0 - 0.138 * d - 0.99 * d * d)
             assert pump.delivery_kg(z, n) == pytest.approx(expected, rel=1e-12), (z, n)
     assert pump.delivery_kg(z0, 1200.0) == 0.0 and pump.delivery_kg(z0 - 1.0, 1200.0) == 0.0
 
