@@ -44,6 +44,68 @@ fuel_pump:                    # sim_core.fuel_system.fuel_pump.FuelPumpParams  (
   nozzle_cd: 0.7              # assumed, literature 0.6-0.8
   needle_closing_deg: 2.0     # assumed: needle closing tail after spill
   min_mean_dp_pa: 6.0e+6      # assumed: needle open only while sac p >~ opening p; ~60 bar in prechamber
+  # map: the calibrated delivery map above (half-sine rate); moc: the injection line of `fuel_line` (pump chamber,
+  # delivery valve, pipe by characteristics, injector) integrated inside each cylinder's block (docs/plant.md)
+  model: map
+
+fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams  (fuel_pump.model: moc; docs/plant.md)
+  # fuel: Murnaghan equation of state K = K0 + K' p, Barus viscosity; assumed values inside the published range for
+  # diesel fuel at ~40 C (rho0 820-840, K0 1.4-1.8 GPa, K' 5-11, nu0 2.5-3.5 mm2/s, alpha 10-25 /GPa)
+  fuel_density_kg_m3: 830.0   # same as fuel_pump.fuel_density_kg_m3
+  fuel_bulk_modulus_pa: 1.55e+9
+  fuel_bulk_modulus_slope: 7.0
+  fuel_vapour_pressure_pa: 1.0e+3
+  fuel_viscosity_m2_s: 3.0e-6
+  fuel_viscosity_pressure_coeff_per_pa: 1.5e-8
+  # pump element, ASSUMED for the PE-P size (12 mm plunger as fuel_pump; 10 mm cam lift, harmonic flanks over
+  # 150 degCA: 0.096 mm/degCA at port closure, the map's 0.09); port closure at 3 mm lift = phi 154 deg, the
+  # paper's static timing (cam_rise_start_deg solves h(154) = port_closure_lift_m)
+  cam_rise_start_deg: 98.66
+  cam_rise_deg: 150.0
+  cam_lift_m: 0.010
+  plunger_diameter_m: 0.012
+  port_closure_lift_m: 0.003
+  port_diameter_m: 0.005      # assumed: fill and spill ports (2 x ~3.5 mm) lumped in one
+  port_cd: 0.7                # assumed
+  gallery_pressure_pa: 2.0e+5 # assumed feed pressure
+  # helix: calibrated (scripts/calibrate_fuel_line.py) to the delivery map at racks 4-12 mm, 1250 and 1500 rpm
+  zero_delivery_rack_mm: 4.0428
+  effective_stroke_per_rack_mm: 0.19250
+  chamber_dead_volume_m3: 1.2e-6  # assumed
+  # delivery valve with retraction collar, ASSUMED (6 mm guide, 1.2 mm lift, 0.3 mm retraction stroke = 8.5 mm3)
+  valve_guide_diameter_m: 0.006
+  valve_mass_kg: 0.003
+  valve_preload_n: 15.0       # ~5 bar opening differential
+  valve_rate_n_per_m: 2.0e+4
+  valve_damping_n_s_per_m: 20.0
+  valve_max_lift_m: 0.0012
+  valve_retraction_lift_m: 0.0003
+  valve_cd: 0.7
+  valve_passage_area_m2: 1.5e-5
+  delivery_chamber_volume_m3: 8.0e-7   # valve holder, line side (assumed)
+  # high-pressure pipe, ASSUMED (fuel_pump: 0.6 m; 2 mm bore); 16 cells of 37.5 mm, Courant 0.9 at 1500 bar
+  pipe_length_m: 0.6
+  pipe_inner_diameter_m: 0.002
+  pipe_cells: 16
+  courant: 0.9
+  max_pressure_pa: 1.5e+8
+  # injector: Table 1 nozzle (pintle, one 1 mm hole, opening pressure 120 bar); needle and volumes ASSUMED
+  opening_pressure_pa: 1.2e+7
+  needle_guide_diameter_m: 0.006
+  needle_seat_diameter_m: 0.003
+  needle_mass_kg: 0.005
+  needle_rate_n_per_m: 1.0e+5
+  needle_damping_n_s_per_m: 13.0   # damping ratio ~0.3
+  needle_max_lift_m: 0.0005
+  seat_cd: 0.8
+  hole_diameter_m: 0.001      # Table 1
+  hole_cd: 0.7                # as fuel_pump.nozzle_cd
+  nozzle_chamber_volume_m3: 2.0e-7
+  sac_volume_m3: 1.0e-9
+  linear_dp_pa: 1.0e+4        # orifice flows linear below 0.1 bar (numerics)
+  window_start_deg: 130.0     # line integrated over phi 130-250 deg (+ up to 60 while a valve is open)
+  window_end_deg: 250.0
+  initial_pressure_pa: 4.0e+6 # line at rest at the start (the map's residual pressure)
 
 governor:                     # sim_core.fuel_system.governor.GovernorParams  (paper Eq. 6; z mm, t s, w engine rad/s)
   # calibrated to design targets (no transient data here): natural frequency sqrt(-c2 - c4 w^2) = 30 rad/s

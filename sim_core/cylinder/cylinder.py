@@ -23,6 +23,8 @@ from sim_core.cylinder.flow import ThroatParams
 from sim_core.cylinder.friction import FrictionParams
 from sim_core.cylinder.geometry import EngineGeometry, ValveParams
 from sim_core.cylinder.heat_transfer import HeatTransferParams
+from sim_core.fuel_system import fuel_line as fl
+from sim_core.fuel_system.line_params import FuelLineParams
 from sim_core.properties import thermo
 from sim_core.records import BlockWindow, CylinderOutput, InjectionCommand, cylinder_offset_deg
 
@@ -63,6 +65,7 @@ class CylinderParams:
     heat_transfer: HeatTransferParams
     friction: FrictionParams
     settings: CylinderSettings
+    fuel_line: FuelLineParams | None = None    # set: injection by the line model (fuel_pump.model: moc)
 
     SECTIONS = {"engine": EngineGeometry, "valves": ValveParams, "throat": ThroatParams,
                 "combustion": CombustionParams, "heat_transfer": HeatTransferParams, "friction": FrictionParams,
@@ -72,14 +75,19 @@ class CylinderParams:
     def from_tree(cls, tree: dict) -> "CylinderParams":
         """From a parsed engine.yaml tree (extra sections are ignored)."""
         s = {name: from_dict(tp, tree[name], name) for name, tp in cls.SECTIONS.items()}
+        moc = (tree.get("fuel_pump") or {}).get("model", "map") == "moc"
+        line = from_dict(FuelLineParams, tree["fuel_line"], "fuel_line") if moc else None
         return cls(s["engine"], s["valves"], s["throat"], s["combustion"], s["heat_transfer"], s["friction"],
-                   s["cylinder"])
+                   s["cylinder"], line)
 
     @classmethod
     def from_engine_config(cls, cfg) -> "CylinderParams":
         """From a validated ``engine_config.EngineConfig``."""
+        moc = "fuel_pump" in cfg and cfg["fuel_pump"].model == "moc"
+        if moc:
+            cfg.require("fuel_line")
         return cls(cfg["engine"], cfg["valves"], cfg["throat"], cfg["combustion"], cfg["heat_transfer"],
-                   cfg["friction"], cfg["cylinder"])
+                   cfg["friction"], cfg["cylinder"], cfg["fuel_line"] if moc else None)
 
     @classmethod
     def load(cls, path=None) -> "CylinderParams":
@@ -160,6 +168,12 @@ class Cylinder:
         self.theta_deg = 0
         self.state = self._initial_state()
         self._last_out = None
+        line = params.fuel_line
+        self._LP = line.packed() if line is not None else np.zeros(0)
+        self._ls = line.initial_state() if line is not None else np.zeros(0)
+        self._lwk = fl.workspace(line.pipe_cells) if line is not None else np.zeros(0)
+        self._nwin = 0.0
+        self.injection_log: list[dict] = []     # line model: one row per injection (see _log_injection)
 
     # ------------------------------------------------------------------------------------------------
     def _initial_state(self) -> np.ndarray:
@@ -212,6 +226,8 @@ class Cylinder:
         for c in commands or ():
             if not isinstance(c, InjectionCommand) or c.cylinder != self.cylinder:
                 continue
+            if len(self._ls):                       # line model: the command only sets the rack
+                self._ls[fl.LS_RACK] = c.rack_mm
             key = (c.cycle, c.start_deg, c.mass_kg)
             if key in self._seen or c.mass_kg <= 0.0 or c.duration_deg <= 0.0:
                 continue
@@ -258,10 +274,29 @@ class Cylinder:
         man_e = self._manifold(exhaust)
         out = np.empty((ck.NOUT, k))
         ck.run_block(self._P, self._FP, self.state, int(window.start_deg), k, int(self.offset), omega, man_i,
-                     man_e, self._cmds, out)
+                     man_e, self._cmds, out, self._LP, self._ls, self._lwk)
         self.theta_deg += k
+        if len(self._ls) and self._ls[fl.LS_NWIN] > self._nwin:
+            self._nwin = float(self._ls[fl.LS_NWIN])
+            self._log_injection()
         self._last_out = out
         return self._record(out, window.start_deg, k)
+
+    def _log_injection(self) -> None:
+        """Append the line's last injection: cycle, needle opening (dynamic timing) and duration [°CA],
+        mass, mean nozzle Δp, peak nozzle pressure, rack (kept for the last 64 injections)."""
+        s = self._ls
+        self.injection_log.append({
+            "cycle": int((s[fl.LS_LAST_WTH] - self.offset) // 720) + 1,
+            "start_deg": float(s[fl.LS_LAST_START]) if s[fl.LS_LAST_M] > 0.0 else float("nan"),
+            "duration_deg": float(s[fl.LS_LAST_DUR]), "mass_kg": float(s[fl.LS_LAST_M]),
+            "mean_dp_pa": float(s[fl.LS_LAST_DP]), "peak_pressure_pa": float(s[fl.LS_LAST_PEAK]),
+            "rack_mm": float(s[fl.LS_LAST_RACK])})
+        del self.injection_log[:-64]
+
+    def line_mass_kg(self) -> float:
+        """Fuel in the injection line + spilled + injected (constant; 0 with the map model)."""
+        return float(fl.line_mass(self._LP, self._ls)) if len(self._ls) else 0.0
 
     @property
     def substeps_last_block(self) -> int:

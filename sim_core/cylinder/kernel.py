@@ -30,6 +30,7 @@ from sim_core.cylinder.flow import linear_conductance, restriction_flow
 from sim_core.cylinder.friction import friction_torque_parts
 from sim_core.cylinder.geometry import piston_kinematics, valve_effective_area, valve_lift
 from sim_core.cylinder.heat_transfer import annand_coefficient, surface_heat_rate
+from sim_core.fuel_system import fuel_line as fl
 from sim_core.fuel_system.injection_shape import injected_fraction
 from sim_core.properties.thermo import (
     FUEL_H_J_PER_KG,
@@ -309,9 +310,23 @@ def _combustion(P, st, k, at, hdeg, dt, n_rpm, fp, fb, phi):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
+def _spray_k1(P, st, dp_pa, mass_kg, rho_g):
+    """K1 scale of the cycle from Hiroyasu's SMD (Eq. 3) with the mean nozzle Δp and the injected mass."""
+    smd = hiroyasu_smd_um(max(dp_pa, 1e5) * 1e-6, rho_g, mass_kg / P[P_RHOF] * 1e9)
+    st[S_K1S] = k1_scale(smd, P[P_SMDREF])
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out, LP, ls, lwk):
     """Integrate n_deg degrees from engine angle theta0 (int deg); state st and cmds[:, C_DONE] updated in
-    place; out[NOUT, n_deg] receives the per-degree record (states at the end, increments over the degree)."""
+    place; out[NOUT, n_deg] receives the per-degree record (states at the end, increments over the degree).
+
+    Injection: from the commands' half-sine (map), or, when LP is not empty (``fuel_pump.model: moc``), from
+    the injection line (``fuel_line``, state ls, workspace lwk) advanced degree by degree against the
+    prechamber pressure at the start of the degree; its mass of the degree enters in equal parts per
+    sub-step.  Spray: the map sets K1 at the start of injection from the command's Δp and mass; the line
+    sets it when the needle closes from this injection's mean Δp and mass (until then the previous
+    injection's K1 applies)."""
     nu = FUEL_STOICH_KG_PER_KG
     hf = FUEL_H_J_PER_KG
     r_o2 = R_SPECIES_J_PER_KG_K[0]
@@ -328,14 +343,24 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
     x_exp = P[P_X]
     m_exp = P[P_M]
     ncmd = cmds.shape[0]
+    moc = LP.shape[0] > 0
     for d in range(n_deg):
         for c in range(NOUT):
             out[c, d] = 0.0
         th_a = theta0 + d
         phi_a = float((th_a - offset) % 720)
         injecting = False
+        dm_line = 0.0
+        if moc:
+            was_active = ls[fl.LS_ACTIVE] > 0.0
+            for i in range(4):
+                mp[i] = st[S_MP + i]
+            dm_line = fl.advance_degree(LP, ls, lwk, phi_a, omega, mix_r(mp) * st[S_TP] / P[P_VPRE])
+            if not was_active and ls[fl.LS_ACTIVE] > 0.0:
+                ls[fl.LS_WTH] = th_a
+            injecting = dm_line > 0.0
         for c in range(ncmd):
-            if cmds[c, C_DONE] < cmds[c, C_MASS] and cmds[c, C_TH] < th_a + 1.0:
+            if not moc and cmds[c, C_DONE] < cmds[c, C_MASS] and cmds[c, C_TH] < th_a + 1.0:
                 injecting = True
         nsub = _substeps(P, phi_a, omega, st, man_i, man_e, mm, mp, injecting)
         hdeg = 1.0 / nsub
@@ -349,8 +374,17 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
             rad_on = st[S_BURNC] > 0.0 and phim < P[P_EVO]
             # ---- injection over the sub-step (exact cumulative half-sine), enters the prechamber liquid pool
             th1 = th_a + phi1 - phi_a
+            if dm_line > 0.0:
+                if j == 0 and ls[fl.LS_CM] == dm_line:     # first mass of this injection
+                    ls[fl.LS_RHOG] = (st[S_MP] + st[S_MP + 1] + st[S_MP + 2] + st[S_MP + 3]) / P[P_VPRE]
+                    st[S_MIP] = st[S_LIQP]
+                    st[S_MIM] = st[S_LIQM]
+                dinj = dm_line * hdeg
+                st[S_LIQP] += dinj
+                st[S_MIP] += dinj
+                out[O_INJ, d] += dinj
             for c in range(ncmd):
-                if cmds[c, C_MASS] <= 0.0 or cmds[c, C_DONE] >= cmds[c, C_MASS]:
+                if moc or cmds[c, C_MASS] <= 0.0 or cmds[c, C_DONE] >= cmds[c, C_MASS]:
                     continue
                 target = cmds[c, C_MASS] * injected_fraction(th1 - cmds[c, C_TH], cmds[c, C_DUR])
                 dinj = target - cmds[c, C_DONE]
@@ -514,6 +548,8 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
         out[O_TQF, d] = tq_f
         out[O_NSUB, d] = nsub
         st[S_BURNLAST] = out[O_FBM, d] + out[O_FBP, d]
+        if moc and ls[fl.LS_CLOSED] > 0.0 and ls[fl.LS_COPEN] > 0.0:
+            _spray_k1(P, st, ls[fl.LS_CDPT] / ls[fl.LS_COPEN], ls[fl.LS_CM], ls[fl.LS_RHOG])
         if phi_b >= 720.0:
             st[S_BURNC] = 0.0
 
@@ -523,10 +559,16 @@ from sim_core.cylinder import flow as _flow  # noqa: E402
 from sim_core.cylinder import friction as _friction  # noqa: E402
 from sim_core.cylinder import geometry as _geometry  # noqa: E402
 from sim_core.cylinder import heat_transfer as _heat_transfer  # noqa: E402
+from sim_core.fuel_system import delivery_valve as _fdv  # noqa: E402
+from sim_core.fuel_system import fuel_properties as _fprop  # noqa: E402
+from sim_core.fuel_system import hp_pipe_moc as _fpipe  # noqa: E402
 from sim_core.fuel_system import injection_shape as _fps  # noqa: E402
+from sim_core.fuel_system import injector as _finj  # noqa: E402
+from sim_core.fuel_system import pump_chamber as _fpc  # noqa: E402
 from sim_core.numba_cache import guard as _guard  # noqa: E402
 from sim_core.properties import thermo as _thermo  # noqa: E402
 
 # the kernels inline the jitted callees of these modules: a change there must recompile them
-_guard("cylinder_kernel", [_temperature, _limit, _rates, _substeps, _combustion, run_block],
-       [_combustion_mod, _flow, _friction, _fps, _geometry, _heat_transfer, _thermo])
+_guard("cylinder_kernel", [_temperature, _limit, _rates, _substeps, _combustion, _spray_k1, run_block],
+       [_combustion_mod, _flow, _friction, _fps, _geometry, _heat_transfer, _thermo, fl, _fdv, _fprop, _fpipe,
+        _finj, _fpc])

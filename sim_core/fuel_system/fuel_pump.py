@@ -34,6 +34,7 @@ class FuelPumpParams:
     nozzle_cd: float = field(metadata={"gt": 0.0, "max": 1.0})
     needle_closing_deg: float = field(metadata={"min": 0.0})      # tail after the plunger spills
     min_mean_dp_pa: float = field(metadata={"min": 0.0})          # floor of the mean nozzle pressure drop
+    model: str = field(default="map", metadata={"choices": ("map", "moc")})  # moc: sim_core.fuel_system.fuel_line
 
     def validate(self, where: str) -> None:
         from sim_core.config import ConfigError
