@@ -1,7 +1,8 @@
 """Compute time of the in-process plant per engine cycle (6 cylinders, 1 deg CA output) at 1500 rpm.
 
 Prints milliseconds of compute per engine cycle and the ratio to real time (one cycle at 1500 rpm lasts
-80 ms) for K = 1, 10, 60 and 720 (--blocks).  No assertions.  Usage: python benchmarks/bench_plant.py [--cycles N]
+80 ms) for K = 1, 10, 60 and 720 (--blocks), with the delivery map or the injection line
+(--fuel-models map moc: both in the same run, and their ratio).  No assertions.  Usage: python benchmarks/bench_plant.py [--cycles N]
 """
 from __future__ import annotations
 
@@ -18,9 +19,10 @@ from sim_core.run.scenarios import build_plant  # noqa: E402
 SPEED_RPM = 1500.0
 
 
-def measure(block_deg: int, cycles: int, warm: int, repeats: int = 3) -> tuple[float, float]:
+def measure(block_deg: int, cycles: int, warm: int, repeats: int = 3, fuel_model: str = "map") -> tuple[float, float]:
     loaded = load_scenario(Path(__file__).resolve().parent.parent / "config/scenarios/steady.yaml",
-                           [f"speed_rpm={SPEED_RPM}", "load_pct=75", f"block_deg={block_deg}", "record_cycles=1"])
+                           [f"speed_rpm={SPEED_RPM}", "load_pct=75", f"block_deg={block_deg}", "record_cycles=1",
+                            f"fuel_pump.model={fuel_model}"])
     plant = build_plant(loaded.engine, loaded.scenario)
     plant.c.dyno.hold_speed(SPEED_RPM * 3.141592653589793 / 30.0)
     plant.run_cycles(warm)                     # numba compilation, start-up transient
@@ -40,13 +42,21 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3, help="report the best of this many timings")
     ap.add_argument("--blocks", type=int, nargs="+", default=(1, 10, 60, 720), metavar="K",
                     help="block sizes to time (deg)")
+    ap.add_argument("--fuel-models", nargs="+", default=("map",), choices=("map", "moc"),
+                    help="fuel_pump.model(s) to time (both: also their ratio, same run)")
     args = ap.parse_args()
     cycle_ms = 60.0 / SPEED_RPM * 2 * 1e3
     print(f"in-process plant at {SPEED_RPM:.0f} rpm (real time: {cycle_ms:.0f} ms per engine cycle; "
           f"best of {args.repeats} x {args.cycles} cycles after {args.warm} warm-up, one process)")
     for k in args.blocks:
-        ms, ratio = measure(k, args.cycles, args.warm, args.repeats)
-        print(f"K = {k:2d} deg: {ms:8.2f} ms compute per engine cycle, {ratio:6.1f} x faster than real time")
+        times = {}
+        for model in args.fuel_models:
+            ms, ratio = measure(k, args.cycles, args.warm, args.repeats, model)
+            times[model] = ms
+            print(f"K = {k:2d} deg, fuel {model}: {ms:8.2f} ms compute per engine cycle, {ratio:6.1f} x faster than "
+                  f"real time")
+        if len(times) == 2:
+            print(f"K = {k:2d} deg: moc / map = {times['moc'] / times['map']:.3f}")
 
 
 if __name__ == "__main__":

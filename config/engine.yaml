@@ -68,7 +68,8 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   port_diameter_m: 0.005      # assumed: fill and spill ports (2 x ~3.5 mm) lumped in one
   port_cd: 0.7                # assumed
   gallery_pressure_pa: 2.0e+5 # assumed feed pressure
-  # helix: calibrated (scripts/calibrate_fuel_line.py) to the delivery map at racks 4-12 mm, 1250 and 1500 rpm
+  # helix: calibrated (scripts/calibrate_fuel_line.py, stand-alone line against 60 bar) to the delivery map at the
+  # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm
   zero_delivery_rack_mm: 4.0428
   effective_stroke_per_rack_mm: 0.19250
   chamber_dead_volume_m3: 1.2e-6  # assumed
@@ -103,8 +104,8 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   nozzle_chamber_volume_m3: 2.0e-7
   sac_volume_m3: 1.0e-9
   linear_dp_pa: 1.0e+4        # orifice flows linear below 0.1 bar (numerics)
-  window_start_deg: 130.0     # line integrated over phi 130-250 deg (+ up to 60 while a valve is open)
-  window_end_deg: 250.0
+  window_start_deg: 135.0     # line integrated over phi 135-235 deg (+ up to 60 while the needle is open)
+  window_end_deg: 235.0
   initial_pressure_pa: 4.0e+6 # line at rest at the start (the map's residual pressure)
 
 governor:                     # sim_core.fuel_system.governor.GovernorParams  (paper Eq. 6; z mm, t s, w engine rad/s)

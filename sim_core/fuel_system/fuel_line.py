@@ -18,7 +18,7 @@ and the nozzle chamber; seat + hole flow into the prechamber at its current pres
 and needle motions.
 
 Activity window: the line is integrated from ``window_start_deg`` to ``window_end_deg`` (cylinder angle,
-covering port closure … needle closing; extended while the needle or the valve is still open, at most
+covering port closure … needle closing; extended while the needle is still open, at most
 ``WINDOW_EXTENSION_DEG``), and held (frozen) over the rest of the cycle: the pipe state at the window's end
 — residual pressure and waves — is carried into the next cycle.  At the window start the pump chamber is
 refilled to the gallery pressure at its current volume (its port is open for the whole frozen part; the
@@ -181,7 +181,7 @@ def advance_degree(LP, ls, wk, phi_a, omega, p_b):
             return 0.0
         _open_window(LP, ls, ph)
     elif ph >= w1 or ph < w0:
-        quiet = ls[LS_X] <= 0.0 and ls[LS_Y] <= 0.0
+        quiet = ls[LS_X] <= 0.0
         if quiet or (ph - w1) % 720.0 >= WINDOW_EXTENSION_DEG:
             _close_window(ls)
             return 0.0

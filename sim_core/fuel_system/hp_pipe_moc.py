@@ -28,7 +28,15 @@ import math
 
 from numba import njit
 
-from sim_core.fuel_system.fuel_properties import density, pressure, sound_speed, viscosity
+from sim_core.fuel_system.fuel_properties import F_PVAP, bulk_modulus, density, pressure, sound_speed, viscosity
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def density_of_cell(F, rho, p):
+    """The liquid density of a cell: its mass / volume, or ρ(p_vap) where it holds a vapour cavity."""
+    if p <= F[F_PVAP]:
+        return density(F, p)
+    return rho
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -59,7 +67,7 @@ def cell_pressures(F, m, q, v_cell, p, u, b):
         rho = m[i] / v_cell
         p[i] = pressure(F, rho)
         u[i] = q[i] / m[i]
-        b[i] = density(F, p[i]) * sound_speed(F, p[i])
+        b[i] = math.sqrt(bulk_modulus(F, p[i]) * density_of_cell(F, rho, p[i]))
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -105,8 +113,7 @@ def pipe_step(F, m, q, p, u, b, fm, fq, area, d, dx, dt, p_left, c_left, p_right
         m[i] += dt * (fm[i] - fm[i + 1])
         q[i] += dt * (fq[i] - fq[i + 1])
         ui = q[i] / m[i]
-        pi = pressure(F, m[i] / v_cell)
-        ui = ui / (1.0 + dt * friction_factor_times_u(F, ui, pi, d) / (2.0 * d))
+        ui = ui / (1.0 + dt * friction_factor_times_u(F, ui, p[i], d) / (2.0 * d))   # ν at the step's start p
         q[i] = m[i] * ui
     return fm[0], fm[n]
 

@@ -35,7 +35,8 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from sim_core.measures.cycle_summary import summarize_cycle
-from sim_core.records import N_CYLINDERS, AirPathOutput, BlockWindow, CylinderOutput, PumpOutput, ShaftOutput
+from sim_core.records import (N_CYLINDERS, AirPathOutput, BlockWindow, CylinderOutput, InjectionCommand, PumpOutput,
+                              ShaftOutput)
 from sim_core.run import schedule
 from sim_core.units import RPM_PER_RAD_S
 
@@ -277,8 +278,18 @@ class Plant:
         if pp > acc.pmax_p:
             acc.pmax_p = pp
 
+    def _line_injection(self, i: int, cycle: int | None = None):
+        """The injection line's record (fuel_pump.model: moc) of cylinder i + 1 for ``cycle`` (None: the
+        latest) as an InjectionCommand-like row, or None (map model: the pump's command is the record)."""
+        log = getattr(self.c.cylinders[i], "injection_log", None)
+        for row in reversed(log or ()):
+            if cycle is None or row["cycle"] == cycle:
+                return InjectionCommand(i + 1, row["cycle"], row["start_deg"], row["duration_deg"], row["mass_kg"],
+                                        row["mean_dp_pa"], row["rack_mm"], math.nan)
+        return None
+
     def _close_cyl_cycle(self, i: int, acc: _CylCycle, end_deg: int) -> None:
-        cmd = self._cmd_by_key.get((i + 1, acc.cycle))
+        cmd = self._line_injection(i, acc.cycle) or self._cmd_by_key.get((i + 1, acc.cycle))
         self.cylinder_cycles.append({
             "cylinder": i + 1, "cycle": acc.cycle, "end_deg": end_deg, "complete": int(acc.n == 720),
             "imep_bar": acc.work / self.vd * 1e-5, "fuel_mg": acc.fuel * 1e6, "fuel_burned_mg": acc.burned * 1e6,
@@ -308,6 +319,12 @@ class Plant:
         m_sys = self.system_mass(b)
         summary["air_kg_s"] = (air_now - air0) / dur if dur > 0 else math.nan
         summary["mass_closure_rel"] = (resid - self._closure_at_cycle_start) / m_sys if m_sys > 0 else math.nan
+        cmds = {c.cylinder: c for x in blocks for c in x.pump.commands}
+        for i in range(N_CYLINDERS):        # per cylinder: its latest injection (line record, or the command)
+            inj = self._line_injection(i) or cmds.get(i + 1)
+            summary[f"injection_mg_c{i + 1}"] = inj.mass_kg * 1e6 if inj else math.nan
+            summary[f"injection_start_deg_c{i + 1}"] = inj.start_deg if inj else math.nan
+            summary[f"injection_duration_deg_c{i + 1}"] = inj.duration_deg if inj else math.nan
         self._closure_at_cycle_start = resid
         self.cycles.append(summary)
         if self.record_cycles:
