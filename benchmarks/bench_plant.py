@@ -19,20 +19,28 @@ from sim_core.run.scenarios import build_plant  # noqa: E402
 SPEED_RPM = 1500.0
 
 
-def measure(block_deg: int, cycles: int, warm: int, repeats: int = 3, fuel_model: str = "map") -> tuple[float, float]:
+def _plant(block_deg: int, fuel_model: str):
     loaded = load_scenario(Path(__file__).resolve().parent.parent / "config/scenarios/steady.yaml",
                            [f"speed_rpm={SPEED_RPM}", "load_pct=75", f"block_deg={block_deg}", "record_cycles=1",
                             f"fuel_pump.model={fuel_model}"])
     plant = build_plant(loaded.engine, loaded.scenario)
     plant.c.dyno.hold_speed(SPEED_RPM * 3.141592653589793 / 30.0)
-    plant.run_cycles(warm)                     # numba compilation, start-up transient
-    times = []
-    for _ in range(repeats):                   # best of a few: the machine may be shared
-        t0 = time.perf_counter()
-        plant.run_cycles(cycles)
-        times.append((time.perf_counter() - t0) / cycles)
-    dt = min(times)
-    return dt * 1e3, 0.080 / dt
+    return plant
+
+
+def measure_models(block_deg: int, cycles: int, warm: int, repeats: int, models) -> dict[str, float]:
+    """Best-of-``repeats`` ms per engine cycle of each fuel model; the models' timings are interleaved
+    round by round, so a load change on a shared machine hits them alike."""
+    plants = {m: _plant(block_deg, m) for m in models}
+    for plant in plants.values():
+        plant.run_cycles(warm)                 # numba compilation, start-up transient
+    best = {m: float("inf") for m in models}
+    for _ in range(repeats):
+        for m, plant in plants.items():
+            t0 = time.perf_counter()
+            plant.run_cycles(cycles)
+            best[m] = min(best[m], (time.perf_counter() - t0) / cycles)
+    return {m: dt * 1e3 for m, dt in best.items()}
 
 
 def main() -> None:
@@ -49,12 +57,11 @@ def main() -> None:
     print(f"in-process plant at {SPEED_RPM:.0f} rpm (real time: {cycle_ms:.0f} ms per engine cycle; "
           f"best of {args.repeats} x {args.cycles} cycles after {args.warm} warm-up, one process)")
     for k in args.blocks:
-        times = {}
-        for model in args.fuel_models:
-            ms, ratio = measure(k, args.cycles, args.warm, args.repeats, model)
-            times[model] = ms
-            print(f"K = {k:2d} deg, fuel {model}: {ms:8.2f} ms compute per engine cycle, {ratio:6.1f} x faster than "
-                  f"real time")
+        times = measure_models(k, args.cycles, args.warm, args.repeats, args.fuel_models)
+        for model, ms in times.items():
+            label = f", fuel {model}" if len(times) > 1 else ""
+            print(f"K = {k:2d} deg{label}: {ms:8.2f} ms compute per engine cycle, {cycle_ms / ms:6.1f} x faster "
+                  f"than real time")
         if len(times) == 2:
             print(f"K = {k:2d} deg: moc / map = {times['moc'] / times['map']:.3f}")
 

@@ -70,8 +70,8 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   gallery_pressure_pa: 2.0e+5 # assumed feed pressure
   # helix: calibrated (scripts/calibrate_fuel_line.py, stand-alone line against 60 bar) to the delivery map at the
   # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm
-  zero_delivery_rack_mm: 4.0428
-  effective_stroke_per_rack_mm: 0.19250
+  zero_delivery_rack_mm: 3.9776
+  effective_stroke_per_rack_mm: 0.19744
   chamber_dead_volume_m3: 1.2e-6  # assumed
   # delivery valve with retraction collar, ASSUMED (6 mm guide, 1.2 mm lift, 0.3 mm retraction stroke = 8.5 mm3)
   valve_guide_diameter_m: 0.006
@@ -84,12 +84,12 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   valve_cd: 0.7
   valve_passage_area_m2: 1.5e-5
   delivery_chamber_volume_m3: 8.0e-7   # valve holder, line side (assumed)
-  # high-pressure pipe, ASSUMED (fuel_pump: 0.6 m; 2 mm bore); 16 cells of 37.5 mm, Courant 0.9 at 1500 bar
+  # high-pressure pipe, ASSUMED (fuel_pump: 0.6 m; 2 mm bore); 16 cells of 37.5 mm, Courant 0.95 at 600 bar
   pipe_length_m: 0.6
   pipe_inner_diameter_m: 0.002
   pipe_cells: 16
-  courant: 0.9
-  max_pressure_pa: 1.5e+8
+  courant: 0.95
+  max_pressure_pa: 6.0e+7     # Courant step at 600 bar (peaks 250-390 bar; C stays < 1 up to ~900 bar)
   # injector: Table 1 nozzle (pintle, one 1 mm hole, opening pressure 120 bar); needle and volumes ASSUMED
   opening_pressure_pa: 1.2e+7
   needle_guide_diameter_m: 0.006
@@ -104,8 +104,8 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   nozzle_chamber_volume_m3: 2.0e-7
   sac_volume_m3: 1.0e-9
   linear_dp_pa: 1.0e+4        # orifice flows linear below 0.1 bar (numerics)
-  window_start_deg: 135.0     # line integrated over phi 135-235 deg (+ up to 60 while the needle is open)
-  window_end_deg: 235.0
+  window_start_deg: 135.0     # line integrated over phi 135-215 deg (+ up to 60 while the needle is open)
+  window_end_deg: 215.0
   initial_pressure_pa: 4.0e+6 # line at rest at the start (the map's residual pressure)
 
 governor:                     # sim_core.fuel_system.governor.GovernorParams  (paper Eq. 6; z mm, t s, w engine rad/s)

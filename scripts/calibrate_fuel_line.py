@@ -57,7 +57,7 @@ def main() -> None:
         return np.array(r)
 
     x0 = np.array([base.effective_stroke_per_rack_mm, base.zero_delivery_rack_mm])
-    sol = least_squares(resid, x0, diff_step=1e-3, xtol=1e-6)
+    sol = least_squares(resid, x0, diff_step=0.02, xtol=1e-4)   # steps above the timing discreteness
     p = dataclasses.replace(base, effective_stroke_per_rack_mm=float(sol.x[0]), zero_delivery_rack_mm=float(sol.x[1]))
     print(f"effective_stroke_per_rack_mm: {sol.x[0]:.5f}\nzero_delivery_rack_mm: {sol.x[1]:.4f}")
     print("rpm   rack  line_mg  map_mg  dev_%  start_deg  dur_deg  mean_dp_bar  peak_bar")

@@ -33,9 +33,25 @@ def density(F, p):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _power(x, e):
+    """x**e, by repeated squaring when e is a small whole number (K' = 7: no transcendental call)."""
+    n = int(e)
+    if n == e and 0 < n < 32:
+        r = 1.0
+        b = x
+        while n > 0:
+            if n & 1:
+                r *= b
+            b *= b
+            n >>= 1
+        return r
+    return x ** e
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def pressure(F, rho):
     """p(ρ) [Pa], the inverse of ``density``, floored at the vapour pressure (cavitation)."""
-    p = F[F_K0] / F[F_KP] * ((rho / F[F_RHO0]) ** F[F_KP] - 1.0)
+    p = F[F_K0] / F[F_KP] * (_power(rho / F[F_RHO0], F[F_KP]) - 1.0)
     if p < F[F_PVAP]:
         return F[F_PVAP]
     return p

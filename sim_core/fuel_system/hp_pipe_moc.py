@@ -14,7 +14,7 @@ and the C− from the right cell give
     p* + B_L u* = p_L + B_L u_L,    p* − B_R u* = p_R − B_R u_R,     B = ρ a (characteristic impedance)
 
 (a characteristic / Godunov acoustic face solution; at Courant 1 it transports the Riemann invariants
-exactly, cell to cell, as the classical MOC on its characteristic grid).  Face fluxes: mass ρ(p*) u* A,
+exactly, cell to cell, as the classical MOC on its characteristic grid).  Face fluxes: mass ρ* u* A (ρ* = ρ(p*) to first order from the upwind cell),
 momentum (ρ(p*) u*² + p*) A.  Friction: λ from the local Reynolds number Re = |u| D/ν(p),
 λ = max(64/Re, 0.316 Re^−0.25) (laminar, Blasius), applied implicitly to the cell velocity.
 
@@ -54,7 +54,7 @@ def friction_factor_times_u(F, u, p, d):
     au = abs(u)
     if au > 0.0:
         re = au * d / nu
-        turb = 0.316 * re ** -0.25 * au
+        turb = 0.316 * au / math.sqrt(math.sqrt(re))
         if turb > lam:
             return turb
     return lam
@@ -91,7 +91,11 @@ def pipe_step(F, m, q, p, u, b, fm, fq, area, d, dx, dt, p_left, c_left, p_right
     # interior faces
     for i in range(1, n):
         ps, us = face_state(p[i - 1], u[i - 1], b[i - 1], p[i], u[i], b[i])
-        rs = density(F, ps)
+        # ρ(p*) to first order from the upwind cell, dρ = dp/a² = dp ρ²/B² (any face density keeps the
+        # scheme conservative: the same flux leaves one cell and enters the other)
+        j = i - 1 if us >= 0.0 else i
+        rj = m[j] / v_cell
+        rs = rj + (ps - p[j]) * rj * rj / (b[j] * b[j])
         fm[i] = rs * us * area
         fq[i] = fm[i] * us + ps * area
     # right boundary face
