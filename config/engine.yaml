@@ -69,8 +69,8 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   port_cd: 0.7                # assumed
   gallery_pressure_pa: 2.0e+5 # assumed feed pressure
   # helix: calibrated (scripts/calibrate_fuel_line.py, stand-alone line against 60 bar) to the delivery map at the
-  # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm
-  zero_delivery_rack_mm: 3.9776
+  # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm, then z0 moved so the engine full-load fuel matches the map
+  zero_delivery_rack_mm: 4.11   # fit 3.9776 + 0.13: the engine line delivers 1.2-1.9 % more than stand-alone
   effective_stroke_per_rack_mm: 0.19744
   chamber_dead_volume_m3: 1.2e-6  # assumed
   # delivery valve with retraction collar, ASSUMED (6 mm guide, 1.2 mm lift, 0.3 mm retraction stroke = 8.5 mm3)
