@@ -18,7 +18,7 @@ and the nozzle chamber; seat + hole flow into the prechamber at its current pres
 and needle motions.
 
 Activity window: the line is integrated from ``window_start_deg`` to ``window_end_deg`` (cylinder angle,
-covering port closure … needle closing; extended while the needle is still open, at most
+covering port closure … needle closing; extended while the needle is open or the valve passes fuel, at most
 ``WINDOW_EXTENSION_DEG``), and held (frozen) over the rest of the cycle: the pipe state at the window's end
 — residual pressure and waves — is carried into the next cycle.  At the window start the pump chamber is
 refilled to the gallery pressure at its current volume (its port is open for the whole frozen part; the
@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from sim_core.fuel_system.delivery_valve import valve_flow_area, valve_step
-from sim_core.fuel_system.fuel_properties import NFUEL, density, implicit_flux, orifice_flow, pressure, sound_speed
+from sim_core.fuel_system.fuel_properties import NFUEL, density, implicit_flux, orifice_flow, volume_state
 from sim_core.fuel_system.hp_pipe_moc import cell_pressures, courant_steps, pipe_step
 from sim_core.fuel_system.injector import needle_step, nozzle_flow
 from sim_core.fuel_system.pump_chamber import chamber_volume, effective_stroke, plunger_lift, port_area
@@ -49,7 +49,7 @@ WINDOW_EXTENSION_DEG = 60.0
  LP_AV, LP_DV, LP_MV, LP_FV, LP_KV, LP_CV, LP_YMAX, LP_YR, LP_CDV, LP_APASS, LP_VDC,
  LP_L, LP_D, LP_N, LP_COUR, LP_AMAX,
  LP_AG, LP_AS, LP_MN, LP_FN, LP_KN, LP_CN, LP_XMAX, LP_CDS, LP_DS, LP_CDAH, LP_VCH, LP_VSAC,
- LP_DPLIN, LP_W0, LP_W1, NLP_TAIL) = range(NFUEL, NFUEL + 43)
+ LP_DPLIN, LP_W0, LP_W1, LP_RHOGAL, NLP_TAIL) = range(NFUEL, NFUEL + 44)
 NLP = NLP_TAIL
 
 # ---- state: lumped masses, valve and needle, bookkeeping, window records, then the pipe cells ----------
@@ -94,28 +94,28 @@ def line_step(LP, ls, wk, h, dt, p_b, closed_right):
     v_pc = chamber_volume(LP[LP_V0], LP[LP_APL], h, LP[LP_AV], y)
     v_dc = LP[LP_VDC] - LP[LP_AV] * y
     v_ch = LP[LP_VCH] + (LP[LP_AG] - LP[LP_AS]) * x
-    p_pc = pressure(F, ls[LS_MPC] / v_pc)
-    p_dc = pressure(F, ls[LS_MDC] / v_dc)
-    p_ch = pressure(F, ls[LS_MCH] / v_ch)
-    c_pc = sound_speed(F, p_pc) ** 2 / v_pc
-    c_dc = sound_speed(F, p_dc) ** 2 / v_dc
-    c_ch = sound_speed(F, p_ch) ** 2 / v_ch
+    p_pc, rho_pc, a2 = volume_state(F, ls[LS_MPC], v_pc)
+    c_pc = a2 / v_pc
+    p_dc, rho_dc, a2 = volume_state(F, ls[LS_MDC], v_dc)
+    c_dc = a2 / v_dc
+    p_ch, rho_ch, a2 = volume_state(F, ls[LS_MCH], v_ch)
+    c_ch = a2 / v_ch
     cell_pressures(F, m, q, dx * area, p, u, b)
     # port: pump chamber <-> gallery
     s_eff = effective_stroke(ls[LS_RACK], LP[LP_Z0], LP[LP_DSDZ])
     cda = LP[LP_CDPORT] * port_area(h, LP[LP_HPC], s_eff, LP[LP_DPORT])
-    f_port, g = orifice_flow(cda, p_pc, LP[LP_PGAL], density(F, p_pc), density(F, LP[LP_PGAL]), LP[LP_DPLIN])
+    f_port, g = orifice_flow(cda, p_pc, LP[LP_PGAL], rho_pc, LP[LP_RHOGAL], LP[LP_DPLIN])
     f_port = implicit_flux(f_port, g, dt, c_pc, 0.0)
     # delivery valve: pump chamber -> delivery chamber
     cdv = valve_flow_area(y, LP[LP_YR], LP[LP_DV], LP[LP_CDV], LP[LP_APASS])
-    f_v, g = orifice_flow(cdv, p_pc, p_dc, density(F, p_pc), density(F, p_dc), LP[LP_DPLIN])
+    f_v, g = orifice_flow(cdv, p_pc, p_dc, rho_pc, rho_dc, LP[LP_DPLIN])
     f_v = implicit_flux(f_v, g, dt, c_pc, c_dc)
     # pipe between the delivery chamber and the nozzle chamber
     f_in, f_out = pipe_step(F, m, q, p, u, b, fm, fq, area, LP[LP_D], dx, dt, p_dc, c_dc, p_ch, c_ch,
                             closed_right)
     # needle seat + pintle hole into the prechamber
-    p_sac, m_seat, m_out, m_sac = nozzle_flow(F, x, p_ch, p_b, ls[LS_MSAC], LP[LP_VSAC], LP[LP_CDS], LP[LP_DS],
-                                              LP[LP_CDAH], LP[LP_DPLIN], dt, c_ch)
+    p_sac, m_seat, m_out, m_sac = nozzle_flow(F, x, p_ch, rho_ch, p_b, ls[LS_MSAC], LP[LP_VSAC], LP[LP_CDS],
+                                              LP[LP_DS], LP[LP_CDAH], LP[LP_DPLIN], dt, c_ch)
     # book the masses (every flow on both sides)
     ls[LS_MPC] += -dt * (f_port + f_v)
     ls[LS_MDC] += dt * (f_v - f_in)

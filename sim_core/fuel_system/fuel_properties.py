@@ -80,6 +80,17 @@ def viscosity(F, p):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
+def volume_state(F, mass, volume):
+    """(p, ρ_liquid, a²) of a volume holding ``mass``: ρ = m/V and p(ρ), or, below the vapour pressure,
+    p_vap with the liquid at ρ(p_vap) (the rest a cavity); a² = K/ρ.  One equation-of-state call."""
+    rho = mass / volume
+    p = pressure(F, rho)
+    if p <= F[F_PVAP]:
+        rho = density(F, p)
+    return p, rho, bulk_modulus(F, p) / rho
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def orifice_flow(cda, p_a, p_b, rho_a, rho_b, dp_lin):
     """Mass flow [kg/s] a → b through an orifice of effective area C_d·A [m²] (Bernoulli, upstream density):
     ṁ = C_d A sqrt(2 ρ_up |Δp|) sign(Δp), linear in Δp below ``dp_lin`` (continuous there), so that the

@@ -28,7 +28,7 @@ import math
 
 from numba import njit
 
-from sim_core.fuel_system.fuel_properties import F_PVAP, bulk_modulus, density, pressure, sound_speed, viscosity
+from sim_core.fuel_system.fuel_properties import F_PVAP, bulk_modulus, density, pressure, viscosity
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -81,10 +81,10 @@ def pipe_step(F, m, q, p, u, b, fm, fq, area, d, dx, dt, p_left, c_left, p_right
     # left boundary face: volume at p_left, C- from cell 0
     ps = p_left
     us = u[0] + (p_left - p[0]) / b[0]
-    rs = density(F, ps)
+    r0 = m[0] / v_cell
+    rs = r0 + (ps - p[0]) * r0 * r0 / (b[0] * b[0])      # ρ(p*) to first order, as at the interior faces
     f = rs * area * us
-    a0 = sound_speed(F, p[0])
-    f = f / (1.0 + dt * area / a0 * c_left)
+    f = f / (1.0 + dt * area * r0 / b[0] * c_left)       # 1/a = ρ/B
     us = f / (rs * area)
     fm[0] = f
     fq[0] = f * us + ps * area
@@ -105,10 +105,10 @@ def pipe_step(F, m, q, p, u, b, fm, fq, area, d, dx, dt, p_left, c_left, p_right
     else:
         ps = p_right
         us = u[n - 1] + (p[n - 1] - p_right) / b[n - 1]
-        rs = density(F, ps)
+        rn = m[n - 1] / v_cell
+        rs = rn + (ps - p[n - 1]) * rn * rn / (b[n - 1] * b[n - 1])
         f = rs * area * us
-        an = sound_speed(F, p[n - 1])
-        f = f / (1.0 + dt * area / an * c_right)
+        f = f / (1.0 + dt * area * rn / b[n - 1] * c_right)
         us = f / (rs * area)
         fm[n] = f
         fq[n] = f * us + ps * area

@@ -48,16 +48,16 @@ def needle_step(x, v, p_ch, p_sac, dt, a_guide, a_seat, mass, preload, rate, dam
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def nozzle_flow(F, x, p_ch, p_b, m_sac, v_sac, cd_seat, d_seat, cda_hole, dp_lin, dt, c_ch):
+def nozzle_flow(F, x, p_ch, rho_ch, p_b, m_sac, v_sac, cd_seat, d_seat, cda_hole, dp_lin, dt, c_ch):
     """Flow over dt through seat and hole: returns (sac pressure, mass in through the seat, mass out of
     the hole into the prechamber, new sac mass).  in − out = Δ(sac mass) exactly.  c_ch = a²/V of the
-    nozzle chamber (implicit limiter of the seat flux)."""
+    nozzle chamber (implicit limiter of the seat flux), rho_ch its liquid density."""
     a1 = cd_seat * math.pi * d_seat * x
     a2 = cda_hole
     if x > 0.0 and p_ch > p_b:
         r = a1 * a1 / (a1 * a1 + a2 * a2)
         p_sac = p_b + (p_ch - p_b) * r
-        f_in, g = orifice_flow(a1, p_ch, p_sac, density(F, p_ch), density(F, p_sac), dp_lin)
+        f_in, g = orifice_flow(a1, p_ch, p_sac, rho_ch, rho_ch, dp_lin)     # flow from the chamber (upstream)
         f_in = implicit_flux(f_in, g * (1.0 - r), dt, c_ch, 0.0)
         if f_in < 0.0:
             f_in = 0.0

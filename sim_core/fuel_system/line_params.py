@@ -132,6 +132,7 @@ class FuelLineParams:
         P[fl.LP_CDAH] = self.hole_cd * math.pi / 4.0 * self.hole_diameter_m ** 2
         P[fl.LP_VCH], P[fl.LP_VSAC] = self.nozzle_chamber_volume_m3, self.sac_volume_m3
         P[fl.LP_DPLIN], P[fl.LP_W0], P[fl.LP_W1] = self.linear_dp_pa, self.window_start_deg, self.window_end_deg
+        P[fl.LP_RHOGAL] = fp.density(P, self.gallery_pressure_pa)
         return P
 
     def initial_state(self, back_pressure_pa: float = 1.0e5) -> np.ndarray:
