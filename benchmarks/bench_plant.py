@@ -35,12 +35,14 @@ def measure_models(block_deg: int, cycles: int, warm: int, repeats: int, models)
     for plant in plants.values():
         plant.run_cycles(warm)                 # numba compilation, start-up transient
     best = {m: float("inf") for m in models}
+    best_cpu = {m: float("inf") for m in models}
     for _ in range(repeats):
         for m, plant in plants.items():
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             plant.run_cycles(cycles)
             best[m] = min(best[m], (time.perf_counter() - t0) / cycles)
-    return {m: dt * 1e3 for m, dt in best.items()}
+            best_cpu[m] = min(best_cpu[m], (time.process_time() - c0) / cycles)
+    return {m: dt * 1e3 for m, dt in best.items()}, {m: dt * 1e3 for m, dt in best_cpu.items()}
 
 
 def main() -> None:
@@ -57,13 +59,14 @@ def main() -> None:
     print(f"in-process plant at {SPEED_RPM:.0f} rpm (real time: {cycle_ms:.0f} ms per engine cycle; "
           f"best of {args.repeats} x {args.cycles} cycles after {args.warm} warm-up, one process)")
     for k in args.blocks:
-        times = measure_models(k, args.cycles, args.warm, args.repeats, args.fuel_models)
+        times, cpu = measure_models(k, args.cycles, args.warm, args.repeats, args.fuel_models)
         for model, ms in times.items():
             label = f", fuel {model}" if len(times) > 1 else ""
             print(f"K = {k:2d} deg{label}: {ms:8.2f} ms compute per engine cycle, {cycle_ms / ms:6.1f} x faster "
-                  f"than real time")
+                  f"than real time (process CPU time {cpu[model]:.2f} ms)")
         if len(times) == 2:
-            print(f"K = {k:2d} deg: moc / map = {times['moc'] / times['map']:.3f}")
+            print(f"K = {k:2d} deg: moc / map = {times['moc'] / times['map']:.3f} (wall), "
+                  f"{cpu['moc'] / cpu['map']:.3f} (process CPU time: the figure to trust on a shared machine)")
 
 
 if __name__ == "__main__":
