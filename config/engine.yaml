@@ -70,8 +70,8 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   gallery_pressure_pa: 2.0e+5 # assumed feed pressure
   # helix: calibrated (scripts/calibrate_fuel_line.py, stand-alone line against 60 bar) to the delivery map at the
   # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm, then z0 moved so the engine full-load fuel matches the map
-  zero_delivery_rack_mm: 4.47   # fit 4.3423 + 0.13: the engine line delivers 1.2-1.9 % more than stand-alone
-  effective_stroke_per_rack_mm: 0.20767
+  zero_delivery_rack_mm: 4.59   # fit 4.4596 + 0.13: the engine line delivers 1.2-1.9 % more than stand-alone
+  effective_stroke_per_rack_mm: 0.20805
   chamber_dead_volume_m3: 1.2e-6  # assumed
   # delivery valve with retraction collar, ASSUMED (6 mm guide, 1.2 mm lift, 0.3 mm retraction stroke = 8.5 mm3)
   valve_guide_diameter_m: 0.006
@@ -104,8 +104,8 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   nozzle_chamber_volume_m3: 2.0e-7
   sac_volume_m3: 1.0e-9
   linear_dp_pa: 1.0e+4        # orifice flows linear below 0.1 bar (numerics)
-  window_start_deg: 140.0     # line integrated over phi 140-215 deg (+ up to 60 while the needle or valve is open)
-  window_end_deg: 215.0
+  window_start_deg: 135.0     # line integrated over phi 135-250 deg (+ up to 60 while the needle is open)
+  window_end_deg: 250.0
   initial_pressure_pa: 4.0e+6 # line at rest at the start (the map's residual pressure)
 
 governor:                     # sim_core.fuel_system.governor.GovernorParams  (paper Eq. 6; z mm, t s, w engine rad/s)
