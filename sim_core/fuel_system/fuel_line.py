@@ -18,7 +18,7 @@ and the nozzle chamber; seat + hole flow into the prechamber at its current pres
 and needle motions.
 
 Activity window: the line is integrated from ``window_start_deg`` to ``window_end_deg`` (cylinder angle,
-covering port closure … needle closing; extended while the needle is open or the valve passes fuel, at most
+covering port closure … needle closing; extended while the needle is still open, at most
 ``WINDOW_EXTENSION_DEG``), and held (frozen) over the rest of the cycle: the pipe state at the window's end
 — residual pressure and waves — is carried into the next cycle.  At the window start the pump chamber is
 refilled to the gallery pressure at its current volume (its port is open for the whole frozen part; the
