@@ -1,7 +1,8 @@
 """Compute time of the in-process plant per engine cycle (6 cylinders, 1 deg CA output) at 1500 rpm.
 
 Prints milliseconds of compute per engine cycle and the ratio to real time (one cycle at 1500 rpm lasts
-80 ms) for K = 1, 10, 60 and 720 (--blocks).  No assertions.  Usage: python benchmarks/bench_plant.py [--cycles N]
+80 ms) for K = 1, 10, 60 and 720 (--blocks), with the delivery map or the injection line
+(--fuel-models map moc: both in the same run, and their ratio).  No assertions.  Usage: python benchmarks/bench_plant.py [--cycles N]
 """
 from __future__ import annotations
 
@@ -18,19 +19,30 @@ from sim_core.run.scenarios import build_plant  # noqa: E402
 SPEED_RPM = 1500.0
 
 
-def measure(block_deg: int, cycles: int, warm: int, repeats: int = 3) -> tuple[float, float]:
+def _plant(block_deg: int, fuel_model: str):
     loaded = load_scenario(Path(__file__).resolve().parent.parent / "config/scenarios/steady.yaml",
-                           [f"speed_rpm={SPEED_RPM}", "load_pct=75", f"block_deg={block_deg}", "record_cycles=1"])
+                           [f"speed_rpm={SPEED_RPM}", "load_pct=75", f"block_deg={block_deg}", "record_cycles=1",
+                            f"fuel_pump.model={fuel_model}"])
     plant = build_plant(loaded.engine, loaded.scenario)
     plant.c.dyno.hold_speed(SPEED_RPM * 3.141592653589793 / 30.0)
-    plant.run_cycles(warm)                     # numba compilation, start-up transient
-    times = []
-    for _ in range(repeats):                   # best of a few: the machine may be shared
-        t0 = time.perf_counter()
-        plant.run_cycles(cycles)
-        times.append((time.perf_counter() - t0) / cycles)
-    dt = min(times)
-    return dt * 1e3, 0.080 / dt
+    return plant
+
+
+def measure_models(block_deg: int, cycles: int, warm: int, repeats: int, models) -> dict[str, float]:
+    """Best-of-``repeats`` ms per engine cycle of each fuel model; the models' timings are interleaved
+    round by round, so a load change on a shared machine hits them alike."""
+    plants = {m: _plant(block_deg, m) for m in models}
+    for plant in plants.values():
+        plant.run_cycles(warm)                 # numba compilation, start-up transient
+    best = {m: float("inf") for m in models}
+    best_cpu = {m: float("inf") for m in models}
+    for _ in range(repeats):
+        for m, plant in plants.items():
+            t0, c0 = time.perf_counter(), time.process_time()
+            plant.run_cycles(cycles)
+            best[m] = min(best[m], (time.perf_counter() - t0) / cycles)
+            best_cpu[m] = min(best_cpu[m], (time.process_time() - c0) / cycles)
+    return {m: dt * 1e3 for m, dt in best.items()}, {m: dt * 1e3 for m, dt in best_cpu.items()}
 
 
 def main() -> None:
@@ -40,13 +52,21 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3, help="report the best of this many timings")
     ap.add_argument("--blocks", type=int, nargs="+", default=(1, 10, 60, 720), metavar="K",
                     help="block sizes to time (deg)")
+    ap.add_argument("--fuel-models", nargs="+", default=("map",), choices=("map", "moc"),
+                    help="fuel_pump.model(s) to time (both: also their ratio, same run)")
     args = ap.parse_args()
     cycle_ms = 60.0 / SPEED_RPM * 2 * 1e3
     print(f"in-process plant at {SPEED_RPM:.0f} rpm (real time: {cycle_ms:.0f} ms per engine cycle; "
           f"best of {args.repeats} x {args.cycles} cycles after {args.warm} warm-up, one process)")
     for k in args.blocks:
-        ms, ratio = measure(k, args.cycles, args.warm, args.repeats)
-        print(f"K = {k:2d} deg: {ms:8.2f} ms compute per engine cycle, {ratio:6.1f} x faster than real time")
+        times, cpu = measure_models(k, args.cycles, args.warm, args.repeats, args.fuel_models)
+        for model, ms in times.items():
+            label = f", fuel {model}" if len(times) > 1 else ""
+            print(f"K = {k:2d} deg{label}: {ms:8.2f} ms compute per engine cycle, {cycle_ms / ms:6.1f} x faster "
+                  f"than real time (process CPU time {cpu[model]:.2f} ms)")
+        if len(times) == 2:
+            print(f"K = {k:2d} deg: moc / map = {times['moc'] / times['map']:.3f} (wall), "
+                  f"{cpu['moc'] / cpu['map']:.3f} (process CPU time: the figure to trust on a shared machine)")
 
 
 if __name__ == "__main__":

@@ -30,58 +30,12 @@ from sim_core.cylinder.flow import linear_conductance, restriction_flow
 from sim_core.cylinder.friction import friction_torque_parts
 from sim_core.cylinder.geometry import piston_kinematics, valve_effective_area, valve_lift
 from sim_core.cylinder.heat_transfer import annand_coefficient, surface_heat_rate
+from sim_core.fuel_system import fuel_line as fl
 from sim_core.fuel_system.injection_shape import injected_fraction
-from sim_core.properties.thermo import (
-    FUEL_H_J_PER_KG,
-    FUEL_STOICH_KG_PER_KG,
-    R_SPECIES_J_PER_KG_K,
-    mix_r,
-    mix_s,
-    mix_u_cv,
-)
+from sim_core.properties.thermo import FUEL_H_J_PER_KG, FUEL_STOICH_KG_PER_KG, R_SPECIES_J_PER_KG_K
+from sim_core.properties.thermo import mix_r, mix_s, mix_u_cv
 
-# ---- packed parameter vector -------------------------------------------------------------------------
-(P_RCRANK, P_ROD, P_APIST, P_VCM, P_VPRE, P_BORE, P_DPRE, P_APREW, P_STROKE,
- P_IVO, P_IVC, P_EVO, P_EVC, P_DI, P_LI, P_NI, P_DE, P_LE, P_NE, P_CD0, P_CD1, P_LDF,
- P_CDA_THR, P_LIN, P_NMIN, P_NMAX, P_STAB,
- P_K1P, P_K2P, P_ACTP, P_K1M, P_K2M, P_ACTM, P_X, P_M, P_SMDREF, P_RHOF,
- P_AM, P_AP, P_B, P_CRAD, P_TW, P_DTPIST, P_DTHEAD, P_DTPRE, P_MREC, P_PCC, P_THRLIM, P_NMINC, P_XCH, P_OVLALLOW, P_CAM) = range(52)
-NCAM = 7                         # cam vector (geometry.cam_vector) at P[P_CAM:P_CAM + NCAM]
-CDN = 8                          # C_D(L/D) tables: L/D points, C_D points, count (geometry.CD_TABLE_MAX)
-P_CDI = P_CAM + NCAM             # intake table: P[P_CDI:+CDN] L/D, P[P_CDI+CDN:+CDN] C_D, P[P_CDI+2CDN] n
-P_CDE = P_CDI + 2 * CDN + 1      # exhaust table
-NPARAM = P_CDE + 2 * CDN + 1
-
-# ---- state vector ------------------------------------------------------------------------------------
-S_MM, S_UM, S_TM, S_MP, S_UP, S_TP = 0, 4, 5, 6, 10, 11
-S_LIQM, S_PREPM, S_LIQP, S_PREPP, S_MIM, S_MIP, S_K1S, S_BURNC, S_BURNLAST = 12, 13, 14, 15, 16, 17, 18, 19, 20
-NSTATE = 21
-BURN_ACTIVE_KG_PER_DEG = 1e-7   # combustion counts as active (finer sub-steps) above this burn rate (~0.07 % of the nominal fuel per deg)
-BURN_FULL_KG_PER_DEG = 3e-6     # ... and gets all min_substeps_combustion from this rate on (fewer below, in proportion)
-
-# ---- manifold vector: p, T, R, gamma, h, s, y[4] -------------------------------------------------------
-M_P, M_T, M_R, M_G, M_H, M_S, M_Y = 0, 1, 2, 3, 4, 5, 6
-NMAN = 10
-
-# ---- command rows: theta_start (engine deg), duration, mass, mean_dp, injected so far ---------------
-C_TH, C_DUR, C_MASS, C_DP, C_DONE = 0, 1, 2, 3, 4
-NCMD = 5
-
-# ---- rate vector (per second) from one evaluation -------------------------------------------------------
-(K_MI, K_HI, K_ME, K_HE, K_MT, K_HT, K_QM, K_QP, K_W, K_LIQ, K_PREP,
- K_TM, K_TP, K_PM, K_PP, K_CVM, K_CVP, K_RM, K_RP, K_DS, K_D2S, K_VM, K_LI, K_LE, K_XS) = (
-    0, 4, 5, 9, 10, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33)
-NK = 34
-
-# ---- output columns per degree ---------------------------------------------------------------------------
-(O_PM, O_TM, O_VM, O_MM, O_LIQM, O_PREPM, O_PP, O_TP, O_VP, O_MP, O_LIQP, O_PREPP,
- O_W, O_QM, O_QP, O_QTM, O_QTP, O_INJ, O_FBM, O_FBP,
- O_MI, O_HI, O_SI, O_ME, O_HE, O_SE, O_MT, O_HT, O_ST,
- O_TQG, O_TQI, O_TQF, O_NSUB, O_FUEX) = (0, 1, 2, 3, 7, 8, 9, 10, 11, 12, 16, 17,
-                                         18, 19, 20, 21, 22, 23, 24, 25,
-                                         26, 30, 31, 32, 36, 37, 38, 42, 43,
-                                         44, 45, 46, 47, 48)
-NOUT = 49
+from sim_core.cylinder.kernel_layout import *  # noqa: E402,F401,F403 (the layouts, compile-time constants)
 
 DEG = math.pi / 180.0
 
@@ -362,9 +316,23 @@ def _combustion(P, st, k, at, hdeg, dt, n_rpm, fp, fb, phi):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
+def _spray_k1(P, st, dp_pa, mass_kg, rho_g):
+    """K1 scale of the cycle from Hiroyasu's SMD (Eq. 3) with the mean nozzle Δp and the injected mass."""
+    smd = hiroyasu_smd_um(max(dp_pa, 1e5) * 1e-6, rho_g, mass_kg / P[P_RHOF] * 1e9)
+    st[S_K1S] = k1_scale(smd, P[P_SMDREF])
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out, LP, ls, lwk):
     """Integrate n_deg degrees from engine angle theta0 (int deg); state st and cmds[:, C_DONE] updated in
-    place; out[NOUT, n_deg] receives the per-degree record (states at the end, increments over the degree)."""
+    place; out[NOUT, n_deg] receives the per-degree record (states at the end, increments over the degree).
+
+    Injection: from the commands' half-sine (map), or, when LP is not empty (``fuel_pump.model: moc``), from
+    the injection line (``fuel_line``, state ls, workspace lwk) advanced degree by degree against the
+    prechamber pressure at the start of the degree; its mass of the degree enters in equal parts per
+    sub-step.  Spray: the map sets K1 at the start of injection from the command's Δp and mass; the line
+    sets it when the needle closes from this injection's mean Δp and mass (until then the previous
+    injection's K1 applies)."""
     nu = FUEL_STOICH_KG_PER_KG
     hf = FUEL_H_J_PER_KG
     r_o2 = R_SPECIES_J_PER_KG_K[0]
@@ -381,14 +349,24 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
     x_exp = P[P_X]
     m_exp = P[P_M]
     ncmd = cmds.shape[0]
+    moc = LP.shape[0] > 0
     for d in range(n_deg):
         for c in range(NOUT):
             out[c, d] = 0.0
         th_a = theta0 + d
         phi_a = float((th_a - offset) % 720)
         injecting = False
+        dm_line = 0.0
+        if moc:
+            was_active = ls[fl.LS_ACTIVE] > 0.0
+            for i in range(4):
+                mp[i] = st[S_MP + i]
+            dm_line = fl.advance_degree(LP, ls, lwk, phi_a, omega, mix_r(mp) * st[S_TP] / P[P_VPRE])
+            if not was_active and ls[fl.LS_ACTIVE] > 0.0:
+                ls[fl.LS_WTH] = th_a
+            injecting = dm_line > 0.0
         for c in range(ncmd):
-            if cmds[c, C_DONE] < cmds[c, C_MASS] and cmds[c, C_TH] < th_a + 1.0:
+            if not moc and cmds[c, C_DONE] < cmds[c, C_MASS] and cmds[c, C_TH] < th_a + 1.0:
                 injecting = True
         nsub = _substeps(P, phi_a, omega, st, man_i, man_e, mm, mp, injecting)
         hdeg = 1.0 / nsub
@@ -402,8 +380,17 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
             rad_on = st[S_BURNC] > 0.0 and phim < P[P_EVO]
             # ---- injection over the sub-step (exact cumulative half-sine), enters the prechamber liquid pool
             th1 = th_a + phi1 - phi_a
+            if dm_line > 0.0:
+                if j == 0 and ls[fl.LS_CM] == dm_line:     # first mass of this injection
+                    ls[fl.LS_RHOG] = (st[S_MP] + st[S_MP + 1] + st[S_MP + 2] + st[S_MP + 3]) / P[P_VPRE]
+                    st[S_MIP] = st[S_LIQP]
+                    st[S_MIM] = st[S_LIQM]
+                dinj = dm_line * hdeg
+                st[S_LIQP] += dinj
+                st[S_MIP] += dinj
+                out[O_INJ, d] += dinj
             for c in range(ncmd):
-                if cmds[c, C_MASS] <= 0.0 or cmds[c, C_DONE] >= cmds[c, C_MASS]:
+                if moc or cmds[c, C_MASS] <= 0.0 or cmds[c, C_DONE] >= cmds[c, C_MASS]:
                     continue
                 target = cmds[c, C_MASS] * injected_fraction(th1 - cmds[c, C_TH], cmds[c, C_DUR])
                 dinj = target - cmds[c, C_DONE]
@@ -581,6 +568,8 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out):
             st[S_LIQM] = st[S_PREPM] = st[S_LIQP] = st[S_PREPP] = 0.0
             st[S_MIM] = st[S_MIP] = 0.0
             out[O_LIQM, d] = out[O_PREPM, d] = out[O_LIQP, d] = out[O_PREPP, d] = 0.0
+        if moc and ls[fl.LS_CLOSED] > 0.0 and ls[fl.LS_COPEN] > 0.0:
+            _spray_k1(P, st, ls[fl.LS_CDPT] / ls[fl.LS_COPEN], ls[fl.LS_CM], ls[fl.LS_RHOG])
         if phi_b >= 720.0:
             st[S_BURNC] = 0.0
 
@@ -590,10 +579,18 @@ from sim_core.cylinder import flow as _flow  # noqa: E402
 from sim_core.cylinder import friction as _friction  # noqa: E402
 from sim_core.cylinder import geometry as _geometry  # noqa: E402
 from sim_core.cylinder import heat_transfer as _heat_transfer  # noqa: E402
+from sim_core.cylinder import kernel_layout as _layout  # noqa: E402
+from sim_core.fuel_system import delivery_valve as _fdv  # noqa: E402
+from sim_core.fuel_system import fuel_properties as _fprop  # noqa: E402
+from sim_core.fuel_system import hp_pipe_moc as _fpipe  # noqa: E402
 from sim_core.fuel_system import injection_shape as _fps  # noqa: E402
+from sim_core.fuel_system import injector as _finj  # noqa: E402
+from sim_core.fuel_system import pump_chamber as _fpc  # noqa: E402
 from sim_core.numba_cache import guard as _guard  # noqa: E402
 from sim_core.properties import thermo as _thermo  # noqa: E402
 
 # the kernels inline the jitted callees of these modules: a change there must recompile them
-_guard("cylinder_kernel", [_temperature, _slope, _damp, _combustion_substeps, _rates, _substeps, _combustion, run_block],
-       [_combustion_mod, _flow, _friction, _fps, _geometry, _heat_transfer, _thermo])
+_guard("cylinder_kernel", [_temperature, _slope, _damp, _combustion_substeps, _rates, _substeps, _combustion, _spray_k1,
+                           run_block],
+       [_combustion_mod, _flow, _friction, _fps, _geometry, _heat_transfer, _layout, _thermo, fl, _fdv, _fprop, _fpipe,
+        _finj, _fpc])
