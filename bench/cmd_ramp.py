@@ -45,7 +45,8 @@ def run(args) -> int:
 
         def on_feedback(fb):
             f = fb.feedback
-            print(f"  t = {f.elapsed_s:6.3f} s  load {f.current_load_pct:6.1f} %  speed {f.speed_rpm:7.1f} rpm",
+            print(f"  t = {f.elapsed_s:6.3f} s  load {f.current_load_pct:6.1f} %  speed {f.speed_rpm:7.1f} rpm  "
+                  f"lever {f.brake_lever:5.3f}  fill {f.brake_fill:5.3f}  absorbed {f.load_torque_nm:7.1f} N m",
                   file=sys.stderr)
 
         fut = client.send(RampCommand(args.target, args.duration, args.start_time, args.reference_speed), on_feedback)

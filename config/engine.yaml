@@ -60,11 +60,23 @@ governor:                     # sim_core.fuel_system.governor.GovernorParams  (p
   no_load_rack_mm: 3.5        # assumed: ~15 % of rated fuel overcomes friction (fmep ~1.7 of 13 bar imep)
 
 dyno:                         # sim_core.drivetrain.dyno.DynoParams  (paper Eq. 5)
-  inertia_kg_m2: 15.6         # Table 1: engine + flywheel + brake (brake ~5.375)
-  # lever -> k_L = T_L / w^2 (N m s^2): assumed map, water fill rising faster than lever travel; lever 1
-  # absorbs full-load torque down to ~900 rpm (k_L 0.128 at 1000 rpm full load; 0.0887 at 1250 rpm)
-  lever_points: [0.0, 0.25, 0.5, 0.75, 1.0]
+  inertia_kg_m2: 15.6         # Table 1: G_tot = engine + flywheel + brake rotor (the shaft uses only this)
+  rotor_inertia_kg_m2: 5.375  # paper text: the brake rotor's part of G_tot (reported, not added again)
+  # water fill F -> k_L = T_L / w^2 (N m s^2): assumed map (MODEL.md 6: g(F) monotonic, here ~F^2); the steady
+  # fill equals the lever (F_ss = lever, assumed), so at steady state this is the former lever -> k_L map and
+  # steady results are unchanged; F = 1 absorbs full-load torque down to ~900 rpm (k_L 0.128 at 1000 rpm full
+  # load; 0.0887 at 1250 rpm)
+  fill_points: [0.0, 0.25, 0.5, 0.75, 1.0]
   load_coefficient_points_nm_s2: [0.0, 0.012, 0.045, 0.10, 0.20]
+  # fill dynamics (MODEL.md 6: tau dF/dt = F_ss(lever(t - t_d)) - F, tau of the order of 0.5-2 s).
+  # fill_time_constant_s CALIBRATED by scripts/calibrate_brake_fill.py: after the 0.2 s lever ramp of
+  # config/scenarios/load_ramp.yaml (10 -> 75 % at 1180 rpm) the absorbed torque reaches 90 % of its change
+  # 20 engine cycles after the ramp starts (the paper: a long, non-linear load change; Fig. 3's axis runs
+  # 150 cycles; MODEL.md 6: tens of cycles). The other three are ASSUMED:
+  fill_time_constant_s: 0.68  # (0.6803 s gives 20.00 cycles; tau 0.5 s: 15.2, 1.0 s: 28.5, 2.0 s: 54.9 cycles)
+  drain_time_constant_s: 0.41  # assumed 0.6 x fill: the rotor pumps the water out against the outlet valve
+  fill_dead_time_s: 0.1       # assumed: water transport from the inlet valve to the working compartments
+  load_cell_bandwidth_hz: 8.0 # assumed (MODEL.md 6: 5-10 Hz): first-order low-pass of the trunnion reading
   full_load_speed_rpm: [1000.0, 1250.0, 1500.0]
   # Table 1: 1520 N m at 1250 rpm, 236 kW at 1500 rpm = 1502.4 N m; 1000 rpm: ASSUMED 1400 N m (turbo
   # diesel torque falls ~8 % below the maximum-torque speed as boost drops)

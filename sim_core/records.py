@@ -72,6 +72,8 @@ class ShaftOutput(_Record):
     load_torque_nm: np.ndarray
     brake_lever: np.ndarray
     load_coefficient_nm_s2: np.ndarray
+    brake_fill: np.ndarray = None           # water fill of the brake casing, 0-1 (end of each degree)
+    measured_torque_nm: np.ndarray = None   # trunnion load-cell reading of the absorbed torque (low-passed)
 
 
 @dataclass

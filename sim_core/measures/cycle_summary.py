@@ -32,6 +32,9 @@ def summarize_cycle(blocks, start_time_s: float, swept_volume_m3: float, full_lo
     def mean(recs, name):
         return float(cat([getattr(x, name) for x in recs]).sum()) / n
 
+    def mean_or_nan(recs, name):     # fields a record may lack (a record from before the brake had a fill)
+        return math.nan if any(getattr(x, name, None) is None for x in recs) else mean(recs, name)
+
     tl = mean(sh, "load_torque_nm")
     t_end = float(sh[-1].time_s[-1])
     t_start = float(start_time_s)
@@ -70,6 +73,7 @@ def summarize_cycle(blocks, start_time_s: float, swept_volume_m3: float, full_lo
         "compressor_pressure_ratio": mean(ai, "compressor_pressure_ratio"),
         "rack_mm": mean([b.pump for b in blocks], "rack_mm"),
         "load_coefficient_nm_s2": kl, "brake_lever": mean(sh, "brake_lever"),
+        "brake_fill": mean_or_nan(sh, "brake_fill"), "measured_torque_nm": mean_or_nan(sh, "measured_torque_nm"),
         "load_pct": 100.0 * full_load_fraction(kl, speed) if full_load_fraction else math.nan,
         "pmax_main_bar": float(pmax_m.max()) * 1e-5, "pmax_pre_bar": float(pmax_p.max()) * 1e-5,
     }

@@ -1,7 +1,9 @@
 """Measured channels of the simulated test-bed instrumentation, from the plant's block records.
 
-A simulated sensor is ideal here (no noise, no lag): the channel is the physical quantity in the units a
-test-bed engineer reads. Crank-angle based: indicated pressure of every cylinder and chamber at 1 degCA.
+A simulated sensor is ideal here (no noise, no lag: the channel is the physical quantity in the units a
+test-bed engineer reads), except the brake torque: the trunnion load cell's reading, i.e. the absorbed torque
+through the load-cell low-pass (``dyno.load_cell_bandwidth_hz``, first order; computed by the dyno, which owns
+its state, as ``ShaftOutput.measured_torque_nm``). Crank-angle based: indicated pressure of every cylinder and chamber at 1 degCA.
 Time based (one sample per degree, stamped with the shaft time): speed, brake torque, rack, boost, T/C
 speed, manifold and compressor temperatures, air and fuel flow.
 """
@@ -46,8 +48,14 @@ def time_channels(shaft, pump, air, cylinders, previous_time_s: float) -> Channe
     dt = np.diff(np.concatenate(([previous_time_s], t)))
     fuel = sum(c.fuel_injected_kg for c in cylinders)
     values = np.vstack([
-        shaft.speed_rad_s * RPM_PER_RAD_S, shaft.load_torque_nm, pump.rack_mm, air.intake_p_pa / 1e5,
+        shaft.speed_rad_s * RPM_PER_RAD_S, _brake_torque(shaft), pump.rack_mm, air.intake_p_pa / 1e5,
         air.exhaust_p_pa / 1e5, air.tc_speed_rad_s * RPM_PER_RAD_S, air.intake_t_k, air.exhaust_t_k,
         air.compressor_outlet_t_k, air.compressor_mass_flow_kg_s, np.where(dt > 0, fuel / np.where(dt > 0, dt, 1) * 3600, 0.0),
     ])
     return Channels(TIME_NAMES, TIME_UNITS, t, values)
+
+
+def _brake_torque(shaft) -> np.ndarray:
+    """The load cell's reading (a record from before the load cell existed has none: its absorbed torque)."""
+    m = getattr(shaft, "measured_torque_nm", None)
+    return shaft.load_torque_nm if m is None else m

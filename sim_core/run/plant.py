@@ -47,7 +47,7 @@ CYCLE_FIELDS = (
     "imep_bar", "bmep_bar", "fmep_bar", "torque_nm", "load_torque_nm", "friction_torque_nm", "power_kw",
     "fuel_mg_per_cyl", "bsfc_g_per_kwh", "boost_bar", "exhaust_bar", "tc_speed_rpm",
     "compressor_pressure_ratio", "air_kg_s", "rack_mm", "load_coefficient_nm_s2", "brake_lever",
-    "pmax_main_bar", "pmax_pre_bar", "mass_closure_rel",
+    "brake_fill", "measured_torque_nm", "pmax_main_bar", "pmax_pre_bar", "mass_closure_rel",
 )
 CYLINDER_CYCLE_FIELDS = (
     "cylinder", "cycle", "end_deg", "complete", "imep_bar", "fuel_mg", "fuel_burned_mg",
@@ -373,6 +373,9 @@ def compact_channels(blocks: Sequence[BlockOutputs]) -> dict[str, np.ndarray]:
         "friction_torque_nm": cat([b.shaft.friction_torque_nm for b in blocks]),
         "load_torque_nm": cat([b.shaft.load_torque_nm for b in blocks]),
         "load_coefficient_nm_s2": cat([b.shaft.load_coefficient_nm_s2 for b in blocks]),
+        "brake_lever": cat([b.shaft.brake_lever for b in blocks]),
+        "brake_fill": cat([b.shaft.brake_fill for b in blocks]),
+        "measured_torque_nm": cat([b.shaft.measured_torque_nm for b in blocks]),
         "rack_mm": cat([b.pump.rack_mm for b in blocks]),
         "boost_bar": cat([b.air.intake_p_pa for b in blocks]) * 1e-5,
         "intake_t_k": cat([b.air.intake_t_k for b in blocks]),

@@ -224,6 +224,9 @@ class DynoNode(PhysicsNode):
             feedback.elapsed_s = 0.0 if self._active is None else max(0.0, t - self._active[1])
             feedback.current_load_pct = self._load_pct(shaft)
             feedback.speed_rpm = w * RPM_PER_RAD_S
+            feedback.brake_lever = float(shaft.brake_lever[-1])
+            feedback.brake_fill = float(shaft.brake_fill[-1])
+            feedback.load_torque_nm = float(shaft.load_torque_nm[-1])
             handle.publish_feedback(feedback)
             await self._sleep_a_block()
         shaft = self._ramp_end_shaft

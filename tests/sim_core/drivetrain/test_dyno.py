@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import numpy as np
@@ -74,7 +75,9 @@ def test_speed_hold_mode():
 
 
 def test_lever_ramp_evaluated_at_each_degree_time():
-    d = Dyno(DP, 1180 * RPM, lever=0.2)
+    """With an instantaneous fill (no lag, no dead time) k_L follows the lever through the static map."""
+    d = Dyno(dataclasses.replace(DP, fill_time_constant_s=0.0, drain_time_constant_s=0.0, fill_dead_time_s=0.0),
+             1180 * RPM, lever=0.2)
     d.hold_speed(1180 * RPM)
     d.set_lever_ramp(LeverRamp(start_time_s=0.01, duration_s=0.2, target=0.8))
     out = run(d, 0.0, 0.0, 3600, K=36)
@@ -82,8 +85,11 @@ def test_lever_ramp_evaluated_at_each_degree_time():
     expect = 0.2 + 0.6 * np.clip((t_start - 0.01) / 0.2, 0.0, 1.0)
     assert np.allclose(out["brake_lever"], expect, rtol=0, atol=1e-14)
     assert out["brake_lever"][0] == 0.2 and out["brake_lever"][-1] == 0.8
-    assert np.allclose(out["load_coefficient_nm_s2"], np.interp(expect, DP.lever_points,
-                                                                DP.load_coefficient_points_nm_s2))
+    # k over a degree is k(F) with F at the degree's start = the lever command of the degree before
+    fill_start = np.concatenate([[0.2], expect[:-1]])
+    assert np.allclose(out["load_coefficient_nm_s2"], np.interp(fill_start, DP.fill_points,
+                                                                DP.load_coefficient_points_nm_s2), rtol=0, atol=1e-15)
+    assert np.allclose(out["brake_fill"], expect, rtol=0, atol=1e-14)
 
 
 def test_load_percent_conversion():
@@ -178,11 +184,11 @@ def test_torque_inputs_one_row_broadcast_and_wrong_shapes_named():
         a.advance(BlockWindow(1, 4, 4), np.zeros(2), np.zeros(4))
 
 
-def test_config_lever_points_must_run_from_0_to_1():
+def test_config_fill_points_must_run_from_0_to_1():
     from component_params import read_yaml_section
 
     from sim_core.config import ConfigError, from_dict
     for points in ([0.0, 0.25, 0.5, 0.75, 0.9], [0.1, 0.25, 0.5, 0.75, 1.0], [0.0, 0.5, 0.25, 0.75, 1.0]):
-        data = dict(read_yaml_section("dyno"), lever_points=points)
+        data = dict(read_yaml_section("dyno"), fill_points=points)
         with pytest.raises(ConfigError, match="must rise strictly from 0 to 1"):
             from_dict(DynoParams, data, "dyno")

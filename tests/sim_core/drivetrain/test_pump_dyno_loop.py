@@ -54,7 +54,7 @@ def test_steady_point_is_held(K):
 
 @pytest.mark.parametrize("K", [1, 10])
 def test_load_ramp_settles_with_governor_droop(K):
-    n, z, pump, dyno = run_loop(K, 60, ramp_to=0.75)
+    n, z, pump, dyno = run_loop(K, 80, ramp_to=0.75)   # the brake fill settles over ~5 s (tau 0.68 s)
     last = n[-720 * 5:]
     assert np.ptp(last) < 0.01                         # settled, no limit cycle
     assert 1080.0 < last.mean() < 1150.0               # speed fell by the governor's droop (paper Fig. 3: ~1100)
