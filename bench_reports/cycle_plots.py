@@ -1,7 +1,7 @@
 """Cycle-by-cycle figure of a run, laid out like the transient of SAE 2005-01-1131 Fig. 3 (matplotlib, Agg).
 
-Panels against the engine cycle: speed; rack position; brake torque and load; boost pressure and
-turbocharger speed; fuel injected per cylinder; main-chamber peak pressure per cylinder. Rows are plain
+Panels against the engine cycle: speed; rack position; brake torque (the engine's, and the brake's load
+cell), load, brake lever and water fill; boost pressure (with Fig. 3's axis range) and turbocharger speed; fuel injected per cylinder; main-chamber peak pressure per cylinder. Rows are plain
 dicts (``bench run``'s cycles.csv rows, or the DAQ node's CycleSummary messages turned into dicts), with
 per-cylinder values either as lists (``fuel_mg``, ``pmax_main_bar``) or as ``fuel_mg_1`` ... ``fuel_mg_6``.
 """
@@ -26,6 +26,13 @@ def per_cylinder(row: Mapping, key: str, n: int = 6) -> list[float]:
     return [float(row.get(f"{key}_{i}", math.nan)) for i in range(1, n + 1)]
 
 
+FIG3_BOOST_AXIS_BAR = (1.0, 1.4)     # the paper's Fig. 3 boost axis
+
+
+def _has(rows, key) -> bool:
+    return any(not math.isnan(v) for v in _series(rows, key))
+
+
 def _series(rows, key):
     return [float(r.get(key, math.nan)) for r in rows]
 
@@ -44,13 +51,24 @@ def plot_cycles(rows: Sequence[Mapping], path, title: str = "") -> Path:
     a_speed.set_ylabel("Engine speed (rpm)")
     a_rack.plot(x, _series(rows, "rack_mm"), "b.-")
     a_rack.set_ylabel("Fuel pump rack (mm)")
-    a_torque.plot(x, _series(rows, "torque_nm"), "r.-", label="brake torque")
+    a_torque.plot(x, _series(rows, "torque_nm"), "r.-", label="brake torque (engine)")
+    if _has(rows, "measured_torque_nm"):
+        a_torque.plot(x, _series(rows, "measured_torque_nm"), "-", color="orange", lw=1,
+                      label="load cell (brake)")
     a_torque.set_ylabel("Brake torque (N m)")
+    a_torque.legend(fontsize=7, loc="upper left")
     load = a_torque.twinx()
-    load.plot(x, _series(rows, "load_pct"), "g--", label="load")
+    load.plot(x, _series(rows, "load_pct"), "g--", label="load %")
+    if _has(rows, "brake_fill"):     # the lever moves in 0.2 s, the water fill (and the load) follows slowly
+        load.plot(x, [100.0 * v for v in _series(rows, "brake_lever")], ":", color="0.4", label="lever x 100")
+        load.plot(x, [100.0 * v for v in _series(rows, "brake_fill")], "-.", color="tab:blue", lw=1,
+                  label="water fill x 100")
+        load.legend(fontsize=7, loc="lower right")
     load.set_ylabel("Load (% of full-load torque)", color="g")
     a_boost.plot(x, _series(rows, "boost_bar"), "m.-")
-    a_boost.set_ylabel("Boost pressure, absolute (bar)", color="m")
+    for b in FIG3_BOOST_AXIS_BAR:
+        a_boost.axhline(b, color="m", lw=0.6, ls=":")
+    a_boost.set_ylabel("Boost pressure, absolute (bar); dotted: Fig. 3 axis", color="m")
     tc = a_boost.twinx()
     tc.plot(x, [v / 1000.0 for v in _series(rows, "tc_speed_rpm")], "c--")
     tc.set_ylabel("T/C speed (1000 rpm)", color="c")

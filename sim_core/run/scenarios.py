@@ -19,7 +19,8 @@
 **Load ramp** (``kind: load_ramp``): from that steady state the speed hold is released, the governor is
 free, and ``ramp_start_cycle`` engine cycles later the brake lever ramps in ``ramp_time_s`` to the lever
 whose k_L absorbs ``target_load_pct`` % of the full-load torque at ``target_load_speed_rpm`` (default
-``speed_rpm``); ``transient_cycles`` engine cycles are run and summarised.
+``speed_rpm``) once the brake's water fill has settled (the load follows the fill, with its dead time and lag:
+sim_core.drivetrain.dyno); ``transient_cycles`` engine cycles are run and summarised.
 
 Nothing here is fitted to an expected result: the controller only realises the requested load.
 """

@@ -122,4 +122,9 @@ def test_bench_up_of_a_load_ramp_equals_bench_run(tmp_path):
     assert len(speed_rpm) == 3 * 720 == len(trace["speed_rpm"])
     np.testing.assert_array_equal(speed_rpm, trace["speed_rpm"])
     np.testing.assert_array_equal(joined(topics.CYLINDERS[0], lambda m: m.main.p_pa) * 1e-5, trace["p_main_bar_1"])
-    assert speed_rpm.min() < speed_rpm[0] - 5.0  # the ramp loaded the engine inside the compared window
+    # the ramp loaded the engine inside the compared window: the brake's water fill (0.1 s dead time, 0.68 s
+    # lag) has built ~2 points of load by the 3rd cycle, the speed has fallen ~2.5 rpm (issue 11)
+    assert speed_rpm.min() < speed_rpm[0] - 2.0
+    brake = read_topics(bag, [topics.BRAKE])[topics.BRAKE]
+    fill = np.concatenate([np.asarray(m.brake_fill) for m in brake if m.header.block_index >= 1])
+    assert fill[-1] > fill[0] + 0.02 and np.array_equal(fill, trace["brake_fill"])

@@ -54,28 +54,46 @@ def test_steady_start_is_an_equilibrium_of_the_free_shaft(nominal):
     assert len(nominal.plant.cycles) == cycles_before and nominal.plant.c.dyno.time < plant.c.dyno.time
 
 
+def _build_cycles(cyc, key, start, fraction):
+    """Cycles after ``start`` (the ramp's first cycle) until ``key`` made ``fraction`` of its change."""
+    v = np.array([c[key] for c in cyc])
+    level = v[0] + fraction * (v[-1] - v[0])
+    return int(np.flatnonzero(v >= level)[0]) - start
+
+
 @pytest.mark.validation
-def test_transient_speed_dips_and_recovers(ramp):
+def test_transient_load_builds_over_tens_of_cycles_and_speed_settles(ramp):
+    """Issue 11: the brake's fill makes the 0.2 s lever ramp a load change over tens of cycles. With it the
+    governor follows the load: the speed falls to the droop speed without the undershoot the instantaneous
+    brake gave (1110 rpm at cycle 5, docs/validation.md). Figures (docs/validation.md, margins 3 rpm, 2 cycles,
+    0.05 mm): 1180 -> 1121 rpm, the minimum at the end; rack 4.03 -> 9.12 mm; 90 % of the absorbed-torque
+    change 19 cycles after the ramp starts."""
     r = ramp
     cyc = r.plant.cycles[r.transient_from_cycle:]
     assert len(cyc) >= 65
+    start = r.scenario.ramp_start_cycle               # the lever moves in cycle index `start` (0-based)
+    assert cyc[start - 1]["brake_lever"] == pytest.approx(cyc[0]["brake_lever"], abs=1e-12)
+    assert cyc[start + 2]["brake_lever"] == pytest.approx(cyc[-1]["brake_lever"], abs=1e-12)  # lever: 0.2 s
+    n90 = _build_cycles(cyc, "load_torque_nm", start, 0.9)
+    assert n90 >= 10, "the load must build over >= 10 cycles"
+    assert n90 == pytest.approx(19, abs=2)
+    assert _build_cycles(cyc, "brake_fill", start, 0.5) >= 3
     n0 = r.steady["speed_rpm"]
     speeds = np.array([c["speed_rpm"] for c in cyc])
-    i_min = int(np.argmin(speeds))
-    assert speeds[i_min] < n0 - 10.0, "speed must dip after the load ramp"
     final = speeds[-5:]
     assert np.ptp(final) < 0.5, "speed must settle"
-    assert speeds[i_min] < final.mean() < n0, "recovers to a governor (droop) speed below the start"
-    assert i_min < len(cyc) - 10
-    # the figures docs/validation.md gives: 1180 -> 1110 (cycle 5) -> 1121 rpm, rack 4.03 -> 9.95 -> 9.12 mm
-    # (margins: 3 rpm, one cycle, 0.05 mm)
-    racks = np.array([c["rack_mm"] for c in cyc])
+    assert final.mean() < n0 - 10.0
     assert n0 == pytest.approx(1180.0, abs=0.5)
-    assert speeds[i_min] == pytest.approx(1110.0, abs=3.0)
-    assert abs((i_min + 1) - 5) <= 1
     assert final.mean() == pytest.approx(1121.0, abs=3.0)
+    assert speeds.min() == pytest.approx(final.mean(), abs=0.5)        # no undershoot below the droop speed
+    racks = np.array([c["rack_mm"] for c in cyc])
     assert r.steady["rack_mm"] == pytest.approx(4.03, abs=0.05)
-    assert racks.max() == pytest.approx(9.95, abs=0.05) and racks[-1] == pytest.approx(9.12, abs=0.05)
+    assert racks[-1] == pytest.approx(9.12, abs=0.05) and racks.max() <= racks[-1] + 0.05
+    boost = np.array([c["boost_bar"] for c in cyc])
+    assert 1.0 <= boost.min() and boost.max() <= 1.4                   # inside Fig. 3's boost axis
+    # the load cell's cycle mean lags the absorbed torque while the load builds, and meets it at the end
+    lag = [c["load_torque_nm"] - c["measured_torque_nm"] for c in cyc]
+    assert max(lag) > 5.0 and abs(lag[-1]) < 0.1
 
 
 @pytest.mark.validation
@@ -135,13 +153,13 @@ def test_full_load_bsfc_boost_and_tc_speed_in_the_papers_ranges(full_load):
 
 @pytest.mark.validation
 def test_transient_main_chamber_pmax_on_the_papers_axis(ramp):
-    """Fig. 3's pmax axis spans 40-80 bar; docs/validation.md: 50 -> 63 bar, at most 69 in the ramp (margin
-    1 bar each). Nothing was fitted to the transient pmax (the calibration brought the nominal one in range)."""
+    """Fig. 3's pmax axis spans 40-80 bar; docs/validation.md: 50 -> 63 bar, at most 63.3 in the transient (69
+    with the instantaneous brake before issue 11; margin 1 bar each). Nothing was fitted to the transient pmax (the calibration brought the nominal one in range)."""
     cyc = ramp.plant.cycles[ramp.transient_from_cycle:]
     pmax = np.array([c["pmax_main_bar"] for c in cyc])
     assert ramp.steady["pmax_main_bar"] == pytest.approx(50.0, abs=1.0)
     assert pmax[-1] == pytest.approx(63.0, abs=1.0)
-    assert pmax.max() <= 69.0 + 1.0
+    assert pmax.max() <= 63.3 + 1.0
     assert 40.0 <= pmax.min() and pmax.max() <= 80.0
 
 
