@@ -11,7 +11,10 @@ from bench_labdata.errors import LabDataError
 
 MDF_SUFFIXES = (".mf4", ".mdf", ".mdf4")
 # the compact per-degree channels of a bench run (sim_core.run.plant.compact_channels) -> DAQ channel names
+# (brake torque: the load cell's reading, as the DAQ node's channel; a run from before the brake had a load cell
+# has only the absorbed torque, which is read instead)
 RUN_TIME = {"speed_rpm": ("speed_rpm", "rpm"), "load_torque_nm": ("brake_torque_nm", "N m"),
+            "measured_torque_nm": ("brake_torque_nm", "N m"),
             "rack_mm": ("rack_mm", "mm"), "boost_bar": ("boost_bar", "bar"),
             "exhaust_bar": ("exhaust_manifold_bar", "bar"), "tc_speed_rpm": ("tc_speed_rpm", "rpm"),
             "intake_t_k": ("intake_manifold_t_k", "K"), "exhaust_t_k": ("exhaust_manifold_t_k", "K")}

@@ -5,7 +5,7 @@ config/scenarios/load_ramp.yaml` (which computes bit for bit what the demo's gra
 distortions a real test bed would add:
 
 * time raster at 200 Hz (n_eng [rpm], M_brake [N m], p_boost [kPa]); the lab clock 20 ms late; white
-  noise of 2 rpm on the speed; the torque transducer 2 % high;
+  noise of 2 rpm on the speed; the torque transducer (the bench's load-cell channel) 2 % high;
 * angle raster at 1 degCA of cylinder 1's main-chamber pressure p_cyl1 [bar] over the last 3 cycles, crank
   angle 0 = firing TDC with the indicating system's TDC 0.5 degCA early (its angles read 0.5 high), white
   noise of 0.3 bar.
@@ -43,7 +43,7 @@ def main(argv: list[str]) -> int:
     rng = np.random.default_rng(2005)
     t = np.arange(np.ceil(tr["time_s"][0] * RATE_HZ), np.floor(tr["time_s"][-1] * RATE_HZ) + 1) / RATE_HZ
     n = np.interp(t, tr["time_s"], tr["speed_rpm"]) + rng.normal(0.0, NOISE_RPM, len(t))
-    q = GAIN * np.interp(t, tr["time_s"], tr["load_torque_nm"])
+    q = GAIN * np.interp(t, tr["time_s"], tr["measured_torque_nm"])      # the bench's load-cell channel
     b = 100.0 * np.interp(t, tr["time_s"], tr["boost_bar"])
     rel = tr["theta_deg"] - cylinder_offset_deg(1)
     cycle = np.floor(rel / 720.0).astype(np.int64)

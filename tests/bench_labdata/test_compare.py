@@ -33,7 +33,7 @@ def lab_files(run_dir, tmp_path_factory):
     tr = run_trace(run_dir)
     rng = np.random.default_rng(14)
     t, n = uniform(tr["time_s"], tr["speed_rpm"], RATE_HZ)
-    _, q = uniform(tr["time_s"], tr["load_torque_nm"], RATE_HZ)
+    _, q = uniform(tr["time_s"], tr["measured_torque_nm"], RATE_HZ)
     _, b = uniform(tr["time_s"], tr["boost_bar"], RATE_HZ)
     keep = np.sort(rng.choice(len(t), int(round(len(t) * (1 - DROP))), replace=False))
     keep[0], keep[-1] = 0, len(t) - 1

@@ -79,7 +79,7 @@ def test_bag_with_bench_and_standard_messages(tmp_path, trace):
 
 def test_run_directory_is_read_under_daq_names(run_dir, trace):
     m = read_bench(run_dir)
-    assert np.array_equal(m.time["brake_torque_nm"].values, trace["load_torque_nm"])
+    assert np.array_equal(m.time["brake_torque_nm"].values, trace["measured_torque_nm"])   # the load cell
     assert set(m.crank) >= {f"cyl{i}_main_p" for i in range(1, 7)}
 
 

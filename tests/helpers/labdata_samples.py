@@ -15,9 +15,10 @@ TIME_CHANNELS = {"speed_rpm": ("n_eng", "rpm"), "brake_torque_nm": ("M_brake", "
 
 
 def bench_run(out: Path, *sets: str) -> Path:
-    """``bench run`` of the load ramp (a short transient) into ``out``."""
+    """``bench run`` of the load ramp (a short transient) into ``out``: 30 cycles, so that the load, which
+    builds with the brake's water fill over ~20 cycles, is nearly settled at the end (boost past 1.07 bar)."""
     cmd = [sys.executable, "-m", "bench", "run", str(ROOT / "config/scenarios/load_ramp.yaml"),
-           "--set", "transient_cycles=6", "--set", "record_cycles=3", *(a for s in sets for a in ("--set", s)),
+           "--set", "transient_cycles=30", "--set", "record_cycles=3", *(a for s in sets for a in ("--set", s)),
            "--out", str(out)]
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
