@@ -134,9 +134,9 @@ def test_settled_brake_is_the_static_map_and_hold_keeps_the_history():
     assert np.all(o.brake_lever == 0.9) and np.all(o.brake_fill == f0)   # 10 degrees << dead time
 
 
-@pytest.mark.validation
+@pytest.mark.calibration
 def test_load_builds_over_tens_of_cycles_after_the_scenarios_lever_ramp():
-    """The calibration criterion of config/engine.yaml (scripts/calibrate_brake_fill.py): 10 -> 75 % at
+    """``dyno.fill_time_constant_s`` was fitted to this (scripts/calibrate_brake_fill.py): 10 -> 75 % at
     1180 rpm, 0.2 s lever ramp, 90 % of the torque change after 20 engine cycles (recomputed here)."""
     n90 = load_build_cycles(DP, 1180.0, 10.0, 75.0, 0.2)
     assert n90 == pytest.approx(20.0, abs=0.5)

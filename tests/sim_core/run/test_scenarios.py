@@ -61,9 +61,10 @@ def _build_cycles(cyc, key, start, fraction):
     return int(np.flatnonzero(v >= level)[0]) - start
 
 
-@pytest.mark.validation
+@pytest.mark.calibration
 def test_transient_load_builds_over_tens_of_cycles_and_speed_settles(ramp):
-    """Issue 11: the brake's fill makes the 0.2 s lever ramp a load change over tens of cycles. With it the
+    """Issue 11: the brake's fill makes the 0.2 s lever ramp a load change over tens of cycles
+    (``dyno.fill_time_constant_s`` was fitted to 20 cycles on the brake alone; here the whole plant). With it the
     governor follows the load: the speed falls to the droop speed without the undershoot the instantaneous
     brake gave (1110 rpm at cycle 5, docs/validation.md). Figures (docs/validation.md, margins 3 rpm, 2 cycles,
     0.05 mm): 1180 -> 1121 rpm, the minimum at the end; rack 4.03 -> 9.12 mm; 90 % of the absorbed-torque
