@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 import yaml
 from bench_up import ROOT, SCENARIO, bench, up_in_background, wait_for_status
@@ -21,7 +22,8 @@ pytestmark = pytest.mark.ros
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "ramp_bag"
-    proc = bench("up", SCENARIO, "--set", "transient_cycles=3", "--out", str(out), "-q")
+    # 6 cycles: the load follows the brake's water fill (dead time 0.1 s, lag 0.68 s), 3 barely move the engine
+    proc = bench("up", SCENARIO, "--set", "transient_cycles=6", "--out", str(out), "-q")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "LoadRamp: ramp complete" in proc.stderr
     return out, proc
@@ -57,12 +59,16 @@ def test_graph_blocks_are_contiguous_and_ramp_moves_the_engine(bag):
     from bench_bringup.report import read_topics
 
     path, _ = bag
-    data = read_topics(path, [topics.SHAFT, topics.DAQ_CYCLE, *topics.CYLINDERS])
-    for topic in (topics.SHAFT, *topics.CYLINDERS):
+    data = read_topics(path, [topics.SHAFT, topics.BRAKE, topics.DAQ_CYCLE, *topics.CYLINDERS])
+    for topic in (topics.SHAFT, topics.BRAKE, *topics.CYLINDERS):
         assert [m.header.block_index for m in data[topic]] == list(range(len(data[topic]))), topic
+    lever = np.concatenate([np.asarray(m.brake_lever) for m in data[topics.BRAKE]])
+    fill = np.concatenate([np.asarray(m.brake_fill) for m in data[topics.BRAKE]])
+    assert lever[-1] > lever[0] + 0.3                          # the lever went to the 75 % position ...
+    assert fill[-1] > fill[0] + 0.05 and fill[-1] < lever[-1]  # ... the water fill follows it, late and slowly
     cycles = data[topics.DAQ_CYCLE]
-    assert cycles[-1].load_pct > cycles[0].load_pct + 30.0     # the brake took up load
-    assert cycles[-1].speed_rpm < cycles[0].speed_rpm          # and the engine slowed under it
+    assert cycles[-1].load_pct > cycles[0].load_pct + 5.0      # the brake took up load
+    assert cycles[-1].speed_rpm < cycles[0].speed_rpm - 3.0    # and the engine slowed under it
 
 
 def _raw(path, wanted):
