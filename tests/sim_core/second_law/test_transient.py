@@ -13,8 +13,9 @@ ROOT = Path(__file__).resolve().parents[3]
 
 @pytest.fixture(scope="module")
 def ramp():
+    # 12 cycles: the load follows the brake's water fill (issue 11), the fuel per cycle doubles by ~cycle 10
     loaded = load_scenario(ROOT / "config/scenarios/load_ramp.yaml",
-                           ["transient_cycles=4", "ramp_time_s=0.1", "record_cycles=2"])
+                           ["transient_cycles=12", "ramp_time_s=0.1", "record_cycles=2"])
     return run_scenario(loaded)
 
 
