@@ -76,7 +76,8 @@ def test_every_irreversibility_is_non_negative_and_the_terms_are_where_they_belo
         assert abs(b["turbocharger_kinetic_change_j"]) < 0.02 * b["turbine_work_j"]
         # brake + friction = indicated work over a steady cycle
         assert b["brake_work_j"] + b["friction_j"] == pytest.approx(b["indicated_work_j"], rel=1e-3)
-        assert abs(b["exhaust_fuel_chemical_pct"]) < 1e-9      # today's cylinder keeps unburned fuel
+        # fuel not burned by EVO leaves with the exhaust (issue 11): a term of its own, < 1 % at >= 25 % load
+        assert 0.0 <= b["exhaust_fuel_chemical_pct"] < 1.0
 
 
 def test_each_component_balance_route_equals_its_entropy_generation(steady):
