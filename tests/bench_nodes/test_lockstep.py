@@ -13,8 +13,11 @@ HERE = Path(__file__).resolve().parents[1] / "helpers"  # the helper scripts
 
 
 def _start(name, blocks):
+    from bench_wire.qos import bench_environment
+
     return subprocess.Popen([sys.executable, str(HERE / "toy_lockstep.py"), name, str(blocks)],
-                            cwd=HERE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            cwd=HERE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=bench_environment(dict(os.environ)))
 
 
 def test_two_processes_follow_the_jacobi_schedule_exactly():
@@ -47,7 +50,8 @@ def _wait_for_line(proc, text, deadline_s=120.0):
 
 def test_kill_of_a_partner_stops_the_other_with_an_error_naming_it():
     """Once both exchange blocks (an event, not a sleep), SIGKILL of one: the other stops with exit 3 and
-    a message naming the lost partner (how long it took is not asserted: under load it may take longer)."""
+    a message naming the lost partner, found by DDS liveliness (the participant lease of config/dds_profile.xml),
+    not by a wall-clock timeout (the toy has none; how long it took is not asserted)."""
     a, b = _start("ping", 10**9), _start("pong", 10**9)
     try:
         assert _wait_for_line(a, "running"), "ping never exchanged 20 blocks with pong"
@@ -61,7 +65,7 @@ def test_kill_of_a_partner_stops_the_other_with_an_error_naming_it():
                 p.kill()
                 p.wait()
     assert a.returncode == 3, (out_a, err_a)
-    assert "pong" in out_a and ("lost its publisher" in out_a or "timeout" in out_a), out_a
+    assert "lost its publisher (pong)" in out_a and "timeout" not in out_a, out_a
 
 
 def test_a_partner_that_stops_after_our_own_stop_request_is_not_a_fault():

@@ -15,7 +15,7 @@ STEP = {"ping": 1.0, "pong": 10.0}
 
 
 class ToyNode(LockstepNode):
-    def __init__(self, name: str, blocks: int, timeout_s: float = 2.5):
+    def __init__(self, name: str, blocks: int, timeout_s: float = 0.0):
         super().__init__(name, parameter_overrides=[
             rclpy.parameter.Parameter("stop_after_blocks", value=blocks),
             rclpy.parameter.Parameter("timeout_s", value=timeout_s),
