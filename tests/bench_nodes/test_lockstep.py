@@ -91,3 +91,73 @@ def test_a_partner_that_stops_after_our_own_stop_request_is_not_a_fault():
             node.destroy_node()
     finally:
         rclpy.shutdown()
+
+
+def _toy(*args, **kwargs):
+    sys.path.insert(0, str(HERE))
+    from toy_lockstep import ToyNode
+
+    return ToyNode(*args, **kwargs)
+
+
+def test_a_stall_is_a_warning_and_a_fault_only_when_asked_for():
+    """A partner that is late by minutes but still there: a WARN naming the late input, no fault; with the
+    opt-in timeout_s the same stall is the old timeout fault."""
+    import rclpy
+
+    rclpy.init()
+    try:
+        for timeout_s, fault in ((0.0, False), (1.0, True)):
+            node = _toy("ping", 10, timeout_s=timeout_s)
+            node.started = True
+            node._last_progress = time.monotonic() - 120.0
+            node._check_health()
+            assert (node.error is not None) == fault, node.error
+            assert node._stall_reported != fault
+            if fault:
+                assert "timeout: no block 0 after 1.0 s on /toy/pong" in str(node.error)
+            node.destroy_node()
+    finally:
+        rclpy.shutdown()
+
+
+def test_a_start_timeout_names_every_node_that_did_not_come_up():
+    import rclpy
+
+    rclpy.init()
+    try:
+        node = _toy("ping", 10, extra_params={"expected_subscriber_nodes": ["/toy/ping=pong,ghost"],
+                                             "start_timeout_s": 0.1})
+        node._created -= 10.0
+        node._check_health()
+        assert node.error is not None
+        assert "not up: ghost (no subscription on /toy/ping), pong (no subscription on /toy/ping)" in str(node.error)
+        node.destroy_node()
+    finally:
+        rclpy.shutdown()
+
+
+def test_a_publish_held_by_back_pressure_ends_when_the_process_is_asked_to_stop():
+    """publish_blocking retries while the reader's history is full (no deadline: a slow reader is not a fault),
+    and gives up at once with StopRequested once request_stop() was called (SIGINT/SIGTERM)."""
+    from rclpy._rclpy_pybind11 import RCLError
+
+    from bench_nodes import lockstep
+
+    class FullHistory:
+        topic_name = "/toy/full"
+        attempts = 0
+
+        def publish(self, data):
+            self.attempts += 1
+            if self.attempts == 50:
+                lockstep.request_stop()
+            raise RCLError("cannot publish data, at ...")
+
+    pub = FullHistory()
+    try:
+        with pytest.raises(lockstep.StopRequested):
+            lockstep.publish_blocking(pub, b"\x00\x01\x00\x00")
+    finally:
+        lockstep.STOP.clear()
+    assert pub.attempts == 50   # it kept trying until the stop, then stopped at once
