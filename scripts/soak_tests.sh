@@ -43,7 +43,7 @@ loop() {  # loop NAME RUNS PYTEST_ARGS...
   done
   summary "$name: $passed of $runs passed"
 }
-loop stress "$STRESS_RUNS" tests/bench_bringup/test_isolation.py -k loaded_machine
+loop stress "$STRESS_RUNS" tests/bench_bringup/test_bag_determinism.py -k same_config_records_the_same_bag
 loop bench_graph "$LOOPS" tests/bench_bringup/test_bench_graph.py
 loop bag_determinism "$LOOPS" tests/bench_bringup/test_bag_determinism.py
 echo "logs and summary: $OUT"
