@@ -161,3 +161,12 @@ def test_a_publish_held_by_back_pressure_ends_when_the_process_is_asked_to_stop(
     finally:
         lockstep.STOP.clear()
     assert pub.attempts == 50   # it kept trying until the stop, then stopped at once
+
+
+def test_a_teardown_that_hangs_is_ended_by_the_watchdog():
+    """bound_teardown arms faulthandler's C watchdog: a process stuck after it (here in a long sleep) is ended
+    with exit code 1 and a dump of where it hung, instead of lingering (the test's own wait only bounds it)."""
+    code = "from bench_nodes.lockstep import bound_teardown; bound_teardown(0.5); import time; time.sleep(600)"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 1, proc.stderr
+    assert "Timeout" in proc.stderr and '"<string>", line 1' in proc.stderr   # it says where it hung

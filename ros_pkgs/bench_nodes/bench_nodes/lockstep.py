@@ -11,8 +11,8 @@ reliable + keep-all: a slow reader (recorder, analyser) slows the graph down rat
 Faults: an input whose publisher is gone (its process exited, or DDS declared its participant lost: the
 lease of config/dds_profile.xml, 8 s) is a fault: the node publishes an ERROR on /diagnostics naming the topic
 and the lost publisher, and stops with ``LockstepError``. Waiting is not: a busy machine may hold a partner
-for seconds, so a block that is late by ``stall_warn_s`` of wall time is a WARN on /diagnostics naming the
-late inputs, and the node keeps waiting (``timeout_s`` > 0 makes a stall that long a fault again, off by
+for seconds, so a block that is late by ``stall_warn_s`` of wall time is a warning in the node's log
+(/rosout; not /diagnostics, which is recorded) naming the late inputs, and the node keeps waiting (``timeout_s`` > 0 makes a stall that long a fault again, off by
 default). A message whose block index is not the next one expected is a stray (bench_nodes.strays): dropped,
 counted, reported, never a fault. At start, a node that waited ``start_timeout_s`` for its subscribers names
 every node that has not come up (``expected_subscriber_nodes``).
@@ -115,8 +115,8 @@ class LockstepNode(Node):
             "fault (/diagnostics) and stops; 0 = never (a partner is lost only when it is gone); applied at once "
             "when changed", min_value=0.0, max_value=86400.0, apply=lambda v: setattr(self, "timeout_s", float(v)))
         self.stall_warn_s = parameters.declare(
-            self, "stall_warn_s", 2.5, "wall seconds without the next block before the node reports the late "
-            "inputs as a WARN on /diagnostics (it keeps waiting); applied at once when changed",
+            self, "stall_warn_s", 2.5, "wall seconds without the next block before the node logs the late "
+            "inputs as a warning on /rosout (it keeps waiting); applied at once when changed",
             min_value=0.05, max_value=86400.0, apply=lambda v: setattr(self, "stall_warn_s", float(v)))
         self.start_timeout_s = parameters.declare(
             self, "start_timeout_s", 120.0, "wall seconds to wait at start until every output has its expected "
@@ -289,10 +289,11 @@ class LockstepNode(Node):
             self._fail(f"timeout: no block {self.blocks_done} after {self.timeout_s:.1f} s on " + ", ".join(late),
                        late[0] if late else "")
         elif stalled > self.stall_warn_s and not self._stall_reported:
+            # on /rosout (the node's log), not /diagnostics: /diagnostics is recorded, and a wall-clock event
+            # must not change the bag of a run
             self._stall_reported = True
-            self._report(DiagnosticStatus.WARN, f"waiting {stalled:.1f} s for block {self.blocks_done} on "
-                         + ", ".join(late) + " (still waiting: a partner is lost only when it is gone)",
-                         late[0] if late else "")
+            self.get_logger().warning(f"waiting {stalled:.1f} s for block {self.blocks_done} on " + ", ".join(late)
+                                      + " (still waiting: a partner is lost only when it is gone)")
 
     def ready_to_start(self) -> str:
         """'' when this node may publish its initial state, else what it still waits for (subclasses add to it)."""
