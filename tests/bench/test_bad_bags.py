@@ -46,3 +46,22 @@ def test_bad_bags_give_one_line_of_error_and_no_traceback(tmp_path, verb):
         assert proc.returncode == 2, (verb, name, proc.returncode, proc.stderr[-2000:])
         last = proc.stderr.strip().splitlines()[-1]
         assert last.startswith(f"bench {verb}: error:") and path.name in proc.stderr, (verb, name, proc.stderr)
+
+
+def test_replay_refuses_a_bag_whose_interface_hash_differs_from_the_installed_one(tmp_path):
+    from bag_samples import LOCK_STEP
+
+    from bench_bag.writer import BagWriter
+    from bench_wire import messages as msg_defs
+
+    items = [m for m in messages(per_topic=1) if m[1].endswith("ShaftState")]
+    topic, name, _msg, data, t = items[0]
+    installed = msg_defs.generated_type_hash(name)
+    other = "RIHS01_" + ("0" * 64 if not installed.endswith("0" * 64) else "1" * 64)
+    w = BagWriter(tmp_path / "old", run_metadata={"scenario": "unit-test"})
+    w.add_topic(topic, name, [LOCK_STEP], other)
+    w.write(topic, data, t, t)
+    w.close()
+    proc = _bench("replay", str(tmp_path / "old"), "--delay", "0")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr[-2000:]
+    assert f"topic {topic}" in proc.stderr and other in proc.stderr and installed in proc.stderr, proc.stderr

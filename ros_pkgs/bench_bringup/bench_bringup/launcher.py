@@ -29,6 +29,11 @@ from bench_wire import topics
 from bench_wire.qos import bench_environment
 from sim_core.config import CONFIG_DIR
 
+# after a physics process died: how long its partners get to report it before the run is ended. They find it
+# lost when DDS drops its participant (the 8 s lease of config/dds_profile.xml), so this is that lease plus a
+# margin for a loaded machine
+LOST_PARTNER_GRACE_S = 20.0
+
 
 @dataclass
 class GraphRun:
@@ -206,7 +211,7 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
                 break
             if any(procs[n].poll() not in (None, 0) for n in physics):
                 # a fault: give the partners time to report it, then end the run
-                end = time.monotonic() + 8.0
+                end = time.monotonic() + LOST_PARTNER_GRACE_S
                 while any(procs[n].poll() is None for n in physics) and time.monotonic() < end:
                     note_failures()
                     time.sleep(0.1)
