@@ -33,6 +33,10 @@ from sim_core.config import CONFIG_DIR
 # lost when DDS drops its participant (the 8 s lease of config/dds_profile.xml), so this is that lease plus a
 # margin for a loaded machine
 LOST_PARTNER_GRACE_S = 20.0
+# how long an observer or the recorder may take to finish its backlog after the physics stopped before it is
+# killed: they end as soon as their backlog is done, and on a loaded machine that may be minutes (150 s lost
+# the end of an analyser's output), so this only bounds a hung one
+SUPPORT_STOP_S = 1800.0
 
 
 @dataclass
@@ -225,7 +229,7 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
         # start order (analyser and daq drain their backlog and flush it to the recorder), the recorder last.
         stop(physics_names, 30.0)
         for name in reversed(support_names):
-            stop([name], 150.0)
+            stop([name], SUPPORT_STOP_S)
         for s, handler in previous.items():
             signal.signal(s, handler)
         note_failures()

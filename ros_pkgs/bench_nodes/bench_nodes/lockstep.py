@@ -383,12 +383,14 @@ def expected_nodes(node: Node) -> dict[str, list[str]]:
     return out
 
 
-def drain(executor, activity, idle_s: float = 0.5, max_s: float = 120.0) -> None:
-    """Keep executing what DDS has already delivered until no message arrives for ``idle_s`` (at most
-    ``max_s``): an observer that is told to stop finishes its backlog instead of dropping it.
+def drain(executor, activity, idle_s: float = 0.5, max_s: float | None = None) -> None:
+    """Keep executing what DDS has already delivered until no message arrives for ``idle_s`` (or ``max_s``
+    has passed, if given): an observer that is told to stop finishes its backlog instead of dropping it.
+    No wall-clock cap by default: on a loaded machine an analyser may be minutes behind the physics, and a cap
+    of 120 s lost the end of its output (test_graph_equals_in_process[1-5-False], 3163 of 3600 blocks).
     ``activity()`` is a count of the messages handled so far (timers do not count)."""
-    end = time.monotonic() + max_s
-    while time.monotonic() < end:
+    end = None if max_s is None else time.monotonic() + max_s
+    while end is None or time.monotonic() < end:
         before = activity()
         quiet_until = time.monotonic() + idle_s
         while time.monotonic() < quiet_until:

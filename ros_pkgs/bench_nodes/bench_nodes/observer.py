@@ -42,16 +42,17 @@ class GatedPublisher:
                 publish_blocking(self.publisher, msg)
 
 
-def flush_publishers(node: Node, budget_s: float = 120.0) -> None:
+def flush_publishers(node: Node, budget_s: float | None = None) -> None:
     """Wait until every subscriber acknowledged what ``node`` published (before destroying it): in one-second
-    slices while the publisher still has subscribers, ``budget_s`` in all, so that a slow reader gets its
-    backlog but a vanished one does not hold the shutdown for ever."""
+    slices while the publisher still has subscribers (``budget_s`` in all if given; by default no wall-clock
+    cap, so that a slow reader on a loaded machine gets its whole backlog), while a vanished reader (unmatched
+    by DDS) does not hold the shutdown."""
     from rclpy.duration import Duration
 
-    end = time.monotonic() + budget_s
+    end = None if budget_s is None else time.monotonic() + budget_s
     try:
         for pub in list(node.publishers):
-            while time.monotonic() < end and pub.get_subscription_count() > 0:
+            while (end is None or time.monotonic() < end) and pub.get_subscription_count() > 0:
                 if pub.wait_for_all_acked(Duration(seconds=1.0)):
                     break
     except Exception:  # context already shut down: nothing left to deliver
