@@ -83,9 +83,10 @@ def test_single_process_records_the_same_physics(first_bag, tmp_path):
     /bench/status, the same messages at the same log times, byte for byte, as the graph of separate processes;
     /bench/status goes through the same sequence of states and targets.
 
-    Not asserted: the whole file byte for byte (its channels' offered QoS and the log file names may differ).
-    Before the dyno awaited the console's goal (await_goals), under load the single-process bag once had a
-    /bench/status message at another block: the LoadRamp goal arrived on wall time, after its start time."""
+    Not asserted: the whole file byte for byte. Under load (machine load ~14) the single-process bag once had a
+    /bench/status message at another block: the LoadRamp goal arrived on wall time, after its start time. The
+    dyno now awaits the console's goal before it starts (await_goals), which removes that race; whether the
+    whole files are then equal has not been checked."""
     # the console's "LoadRamp: ramp complete" line was missing in 1 of 3 single-process runs (with the same bag):
     # not asserted here
     c = _record(tmp_path / "single" / "bag", "--single-process", ramp_line=False)
