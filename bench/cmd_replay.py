@@ -68,9 +68,9 @@ def _start_pressure_analyser(args):
 def _stop_pressure_analyser(proc, out_dir) -> None:
     import sys
 
-    from bench_nodes.pressure_analyser import stop_process
+    from bench_nodes.child_process import stop_process
 
-    code = stop_process(proc)
+    code = stop_process(proc, 60.0)   # it drains, analyses the last cycles and writes its file
     path = Path(out_dir) / "pressure_analysis.json"
     if code != 0 or not path.is_file():
         print(f"bench replay: the pressure analyser failed (exit code {code}); no {path}", file=sys.stderr)

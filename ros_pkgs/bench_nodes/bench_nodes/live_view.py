@@ -39,6 +39,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from bench_bag import format as fmt
 from bench_bag import order as bag_order
 from bench_nodes import parameters
+from bench_nodes.child_process import stop_process  # noqa: F401 (bench up / replay stop the live view with it)
 from bench_nodes.lockstep import make_executor
 from bench_wire import topics
 
@@ -75,20 +76,6 @@ def start_process(port: int = DEFAULT_PORT, host: str = "127.0.0.1", flatten: bo
             return proc
     stop_process(proc)
     raise RuntimeError(f"live_view did not start its server on {host}:{port} (exit code {proc.returncode})")
-
-
-def stop_process(proc, timeout_s: float = 10.0) -> int:
-    """SIGINT the live-view process, wait for it (kill after ``timeout_s``); its exit code."""
-    import subprocess
-
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-    return proc.returncode
 
 
 def live_qos(offered: list, depth: int) -> QoSProfile:

@@ -107,18 +107,3 @@ def start_process(params: dict, ros_args: list[str] | None = None):
     from bench_wire.qos import bench_environment
 
     return subprocess.Popen(cmd, env=bench_environment(dict(os.environ)), start_new_session=True)
-
-
-def stop_process(proc, timeout_s: float = 60.0) -> int:
-    """SIGINT the process (it drains, analyses the last cycles and writes its file), wait; its exit code."""
-    import signal
-    import subprocess
-
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-    return proc.returncode
