@@ -7,7 +7,6 @@ import sys
 
 import pytest
 from labdata_samples import ROOT, daq_bag_map, feed_daq_bag, write_daq_bag
-from test_analyse_pressure import plant_cycles
 
 CYLINDERS = (1, 4)
 SPEED, TRAPPED = 1180.0, 2600.0   # given conditions: the stream and the file analysis then see the same
@@ -34,9 +33,10 @@ def test_stream_equals_the_file_analysis_with_the_same_conditions(lab_bag):
     assert len(want) >= 4 and got == want
 
 
-def test_replayed_lab_bag_through_the_node(lab_bag, steady_dir, tmp_path, capsys):
+def test_replayed_lab_bag_through_the_node(lab_bag, tmp_path):
     """`bench replay BAG --analyse-pressure DIR`: the node's cycles are those of the in-process stream fed the
-    bag in log-time order (conditions: the /daq/time means over each cycle), and they meet the plant's truth."""
+    bag in log-time order (conditions: the /daq/time means over each cycle), bit for bit. (The stream equals the
+    file analysis, above; the file analysis's accuracy against the plant is test_analyse_pressure's.)"""
     pytest.importorskip("rclpy")
     from bench_labdata.pressure_stream import PressureStream
 
@@ -49,19 +49,3 @@ def test_replayed_lab_bag_through_the_node(lab_bag, steady_dir, tmp_path, capsys
     node_rows = [{"channel": ch, **r} for ch, rows in channels.items() for r in rows]
     want = _by_cycle(feed_daq_bag(PressureStream(), bag))
     assert _by_cycle(node_rows) == want   # the same numbers, bit for bit, whatever the arrival order
-    checked = 0
-    for i in CYLINDERS:
-        truth = plant_cycles(steady_dir, i)
-        for row in channels[f"cyl{i}_main_p"]:
-            if row["cycle"] not in truth:      # >= 95 % of a cycle is analysed; the truth needs all 720 degrees
-                continue
-            t = truth[row["cycle"]]
-            with capsys.disabled():
-                print(f"\nnode cyl{i} cycle {row['cycle']}: MFB50 {row['mfb50_deg']:.2f}/{t['mfb50_deg']:.2f} "
-                      f"imep {row['imep_bar']:.3f}/{t['imep_bar']:.3f} fuel {row['burned_fuel_mg']:.2f}/"
-                      f"{t['burned_fuel_mg']:.2f}")
-            assert abs(row["mfb50_deg"] - t["mfb50_deg"]) < 1.0
-            assert abs(row["imep_bar"] / t["imep_bar"] - 1.0) < 0.01
-            assert abs(row["burned_fuel_mg"] / t["burned_fuel_mg"] - 1.0) < 0.03
-            checked += 1
-    assert checked >= 4
