@@ -34,7 +34,7 @@ from bench_nodes.lockstep import publish_blocking
 from bench_nodes.physics_node import PhysicsNode
 from bench_wire import convert, topics
 from bench_wire.codec import RecordCodec
-from bench_wire.qos import LATCHED
+from bench_wire.qos import STATUS_WRITER_QOS
 from sim_core.records import CylinderOutput, ShaftOutput
 from sim_core.run import schedule
 from sim_core.run.scenarios import RampCommand
@@ -73,7 +73,7 @@ class DynoNode(PhysicsNode):
         # keep-all like the block topics: with a history of 10, a recorder lagging more than 10 /clock messages
         # behind lost one, and two runs of the same config gave different bags (test_bag_determinism)
         self.clock_pub = self.add_output(topics.CLOCK, Clock)
-        self.status_pub = self.add_output(topics.STATUS, BenchStatus, LATCHED)
+        self.status_pub = self.add_output(topics.STATUS, BenchStatus, STATUS_WRITER_QOS)
         for topic in topics.CYLINDERS:
             self.add_input(topic, CylinderState)
         self._last_clock_s = -math.inf  # sim time of the last /clock message
