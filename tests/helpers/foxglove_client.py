@@ -9,6 +9,7 @@ import time
 
 SUBPROTOCOL = "foxglove.sdk.v1"   # what foxglove-sdk 0.30 accepts (ws-protocol v1 operations)
 MESSAGE_DATA = 0x01
+UNKNOWN_CHANNEL = "Unknown channel ID: "   # the status message of a refused subscription
 
 
 class FoxgloveClient(threading.Thread):
@@ -92,6 +93,19 @@ class FoxgloveClient(threading.Thread):
                     op = json.loads(frame)
                     if op.get("op") == "serverInfo":
                         self.server_info = op
+                    elif op.get("op") == "status" and str(op.get("message", "")).startswith(UNKNOWN_CHANNEL):
+                        # foxglove-sdk sends the advertisement before it enters the channel into the client's
+                        # map (connected_client.rs, advertise_channels), so a subscription sent at once can be
+                        # refused with this status: subscribe to that channel again
+                        channel_id = int(op["message"][len(UNKNOWN_CHANNEL):])
+                        for topic, ch in self.channels.items():
+                            if ch["id"] == channel_id and not self.messages.get(topic):
+                                await asyncio.sleep(0.05)
+                                subs[next_id] = topic
+                                await conn.write_message(json.dumps({"op": "subscribe", "subscriptions": [
+                                    {"id": next_id, "channelId": channel_id}]}))
+                                next_id += 1
+                                since[topic] = time.monotonic()
                     elif op.get("op") == "advertise":
                         new = []
                         for ch in op["channels"]:
