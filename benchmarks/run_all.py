@@ -4,7 +4,7 @@
 
 Rows: the in-process plant at 1500 rpm (K = 720 and 10, x real time), the physics graph at 1180 rpm (K = 10,
 9 processes + recorder), the demo graph (`bench up` of the load ramp: all 12 nodes) with its bag size per
-simulated second, and its replay at --rate 0 into a recorder (bench_replay). Each row names its target and whether this run met it. Prints figures; asserts nothing.
+simulated second (full and lab recording profiles), and its replay at --rate 0 into a recorder (bench_replay). Each row names its target and whether this run met it. Prints figures; asserts nothing.
 """
 from __future__ import annotations
 
@@ -40,26 +40,44 @@ def graph_rows(cycles: int, tmp: Path) -> list[tuple]:
     return [("physics graph, 9 processes + recorder, K = 10: RTF", rtf, ">= 1", rtf >= 1.0)]
 
 
+def _bench_up(cycles: int, bag: Path, profile: str):
+    """`bench up` of the load ramp into ``bag`` with a recording profile; the CompletedProcess."""
+    return subprocess.run([sys.executable, "-m", "bench", "up", str(ROOT / "config/scenarios/load_ramp.yaml"),
+                           "--cycles", str(cycles), "--out", str(bag), "--profile", profile, "-q"], cwd=ROOT,
+                          capture_output=True, text=True)
+
+
+def _mb_per_sim_s(bag: Path) -> tuple[float, float]:
+    """(MB of the bag's .mcap files per simulated second, simulated seconds) from metadata.yaml's duration."""
+    import bench_bag_size
+
+    sim_s = bench_bag_size.sim_seconds(bag)
+    return sum(f.stat().st_size for f in bag.glob("*.mcap")) / 1e6 / sim_s, sim_s
+
+
 def demo_rows(cycles: int, tmp: Path) -> list[tuple]:
     bag = tmp / "demo_bag"
-    proc = subprocess.run([sys.executable, "-m", "bench", "up", str(ROOT / "config/scenarios/load_ramp.yaml"),
-                           "--cycles", str(cycles), "--out", str(bag), "-q"], cwd=ROOT, capture_output=True, text=True)
+    proc = _bench_up(cycles, bag, "full")
     if proc.returncode != 0:
         return [("demo graph (bench up): failed", float("nan"), proc.stderr[-300:], False)]
     log = (bag.with_name(bag.name + "_run") / "dyno.log").read_text()
     blocks, wall = re.search(r"lockstep: dyno (\d+) blocks in ([0-9.]+) s", log).groups()
-    import yaml
-    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    sim_s = meta["duration"]["nanoseconds"] * 1e-9
-    mb = sum(f.stat().st_size for f in bag.glob("*.mcap")) / 1e6
+    mb, sim_s = _mb_per_sim_s(bag)
     rtf = sim_s / float(wall)
     import bench_replay
 
     r = bench_replay.measure(bag, tmp)
-    return [(f"demo graph, 12 nodes, K = 10: RTF ({blocks} blocks)", rtf, ">= 1", rtf >= 1.0),
-            ("demo bag, full profile: MB per simulated second", mb / sim_s, "<= 12", mb / sim_s <= 12.0),
-            (f"replay --rate 0 into a recorder: x real time ({r['lost']} lost)", r["x_real_time"], ">= 10",
-             r["x_real_time"] >= 10.0 and r["lost"] == 0)]
+    rows = [(f"demo graph, 12 nodes, K = 10: RTF ({blocks} blocks)", rtf, ">= 1", rtf >= 1.0),
+            ("demo bag, full profile: MB per simulated second", mb, "<= 12", mb <= 12.0)]
+    lab = tmp / "demo_lab_bag"
+    proc = _bench_up(cycles, lab, "lab")
+    if proc.returncode != 0:
+        rows.append(("demo graph, lab profile (bench up): failed", float("nan"), proc.stderr[-300:], False))
+    else:
+        lab_mb, _ = _mb_per_sim_s(lab)
+        rows.append(("demo bag, lab profile: MB per simulated second", lab_mb, "<= 3", lab_mb <= 3.0))
+    return rows + [(f"replay --rate 0 into a recorder: x real time ({r['lost']} lost)", r["x_real_time"], ">= 10",
+                    r["x_real_time"] >= 10.0 and r["lost"] == 0)]
 
 
 def main() -> None:
