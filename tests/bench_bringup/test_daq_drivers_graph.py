@@ -67,13 +67,13 @@ def test_mdf_driver_feeds_the_daq_node_and_the_bag_holds_the_lab_channels(tmp_pa
     assert names == ["lab_speed", "lab_boost"] and units == ["rpm", "bar"]
     k0 = int(np.searchsorted(t, ts[0]))
     assert np.array_equal(ts, t[k0:k0 + len(ts)])                   # every sample once, in order, none skipped
-    assert np.array_equal(vals["lab_speed"], 1000.0 + np.sin(t[k0:k0 + len(ts)]))
+    assert np.array_equal(vals["lab_speed"], np.float32(1000.0 + np.sin(t[k0:k0 + len(ts)])))   # values: float32
     assert ts[-1] > ts[0] + 0.15                                    # two engine cycles at ~1180 rpm: ~0.2 s
     theta, cvals, cnames, _ = unpack(data[topics.DAQ_CRANK], "crank_angle_deg")
     assert cnames == ["lab_p_cyl1"]
     n = len(theta)
     assert 2 * 720 - 10 <= n <= 2 * 720 + 10
-    assert np.array_equal(cvals["lab_p_cyl1"], 50.0 + np.sin(ang[:n] / 57.0))
+    assert np.array_equal(cvals["lab_p_cyl1"], np.float32(50.0 + np.sin(ang[:n] / 57.0)))
     assert np.array_equal(np.diff(theta), np.ones(n - 1))
 
 

@@ -87,9 +87,16 @@ def test_graph_equals_in_process(tmp_path, block_deg, cycles, single):
             for name in ("work", "heat", "fuel", "control_volume", "irreversibility", "irreversibility_entropy"):
                 np.testing.assert_array_equal(np.frombuffer(getattr(msg.main, f"{name}_j")), getattr(rates.main, name),
                                               err_msg=f"cylinder {i + 1} block {b} main.{name}")
-                np.testing.assert_array_equal(np.frombuffer(getattr(msg.pre, f"{name}_j")), getattr(rates.pre, name),
-                                              err_msg=f"cylinder {i + 1} block {b} pre.{name}")
-            np.testing.assert_array_equal(np.frombuffer(msg.main.throat_flow_j), rates.throat_flow)
+                if name != "work":
+                    np.testing.assert_array_equal(np.frombuffer(getattr(msg.pre, f"{name}_j")),
+                                                  getattr(rates.pre, name), err_msg=f"cylinder {i + 1} block {b} pre.{name}")
+            for name, value in (("intake_flow", rates.intake_flow), ("exhaust_flow", rates.exhaust_flow),
+                                ("throat_flow", rates.throat_flow)):
+                np.testing.assert_array_equal(np.frombuffer(getattr(msg.main, f"{name}_j")), value)
+            # the prechamber's work and flow arrays are left empty: they carry nothing (zero work, no valves,
+            # its throat term the main's negative), so main + pre is the whole cylinder
+            assert not np.any(rates.pre.work), f"cylinder {i + 1} block {b}: prechamber work"
+            assert not any(len(getattr(msg.pre, f"{n}_j")) for n in ("work", "intake_flow", "exhaust_flow", "throat_flow"))
 
     # the plant-wide balance: the analyser node (from /airpath/state, /shaft/state, /brake/state and the
     # cylinders) == sim_core.second_law.plant_balance on the in-process blocks; the first engine cycle only

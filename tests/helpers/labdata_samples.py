@@ -89,7 +89,7 @@ def write_mdf(path: Path, time_group=None, angle_group=None) -> Path:
 
 
 def write_bag(path: Path, t: np.ndarray, cols: dict[str, tuple[str, np.ndarray]], float_topic=None) -> Path:
-    """A rosbag2 MCAP written by rosbags: /daq/time blocks of 50 samples (bench_msgs/DaqTimeChannels), and
+    """A rosbag2 MCAP written by rosbags: /daq/time blocks of 50 samples (bench_msgs/DaqTimeChannels, float32 values), and
     optionally ``float_topic`` = (topic, t, values) as std_msgs/msg/Float64 (a standard message)."""
     from rosbags.rosbag2 import StoragePlugin, Writer
 
@@ -106,7 +106,7 @@ def write_bag(path: Path, t: np.ndarray, cols: dict[str, tuple[str, np.ndarray]]
             ts = t[sl]
             msg = Daq(stamp=Time(sec=int(ts[-1]), nanosec=int(round((ts[-1] % 1) * 1e9))), driver="lab",
                       names=names, units=[cols[n][0] for n in names], time_s=np.asarray(ts, float),
-                      values=np.concatenate([np.asarray(cols[n][1][sl], float) for n in names]))
+                      values=np.concatenate([np.asarray(cols[n][1][sl], np.float32) for n in names]))
             w.write(conn, int(round(ts[-1] * 1e9)), store.serialize_cdr(msg, Daq.__msgtype__))
         if float_topic:
             topic, ft, fv = float_topic
@@ -146,7 +146,7 @@ def write_block_bag(path: Path, trace: dict[str, np.ndarray], block_deg: int = 1
             crank = T["bench_msgs/msg/DaqCrankChannels"](
                 header=head, driver="lab", names=["cyl1_main_p", "cyl2_main_p"], units=["bar", "bar"],
                 crank_angle_deg=theta[sl].copy(),
-                values=np.concatenate([trace["p_main_bar_1"][sl], trace["p_main_bar_2"][sl]]))
+                values=np.concatenate([trace["p_main_bar_1"][sl], trace["p_main_bar_2"][sl]]).astype(np.float32))
             w.write(cc, ns, store.serialize_cdr(crank, "bench_msgs/msg/DaqCrankChannels"))
             w.write(cf, ns, store.serialize_cdr(T["std_msgs/msg/Float64"](data=float(trace["rack_mm"][s])),
                                                 "std_msgs/msg/Float64"))
@@ -180,11 +180,11 @@ def write_daq_bag(path: Path, steady_dir: Path, cylinders=(1, 4), block_deg: int
             ns = int(round(end * 1e9))
             crank = T["bench_msgs/msg/DaqCrankChannels"](
                 header=head, driver="lab", names=names, units=["bar"] * len(names), crank_angle_deg=theta[sl].copy(),
-                values=p[:, sl].reshape(-1).copy())
+                values=p[:, sl].reshape(-1).astype(np.float32))
             w.write(cc, ns, store.serialize_cdr(crank, "bench_msgs/msg/DaqCrankChannels"))
             tm = T["bench_msgs/msg/DaqTimeChannels"](
                 stamp=stamp, driver="lab", names=["speed_rpm", "air_flow_kg_s", "exhaust_manifold_t_k"],
-                units=["rpm", "kg/s", "K"], time_s=t[sl].copy(), values=cond[:, sl].reshape(-1).copy())
+                units=["rpm", "kg/s", "K"], time_s=t[sl].copy(), values=cond[:, sl].reshape(-1).astype(np.float32))
             w.write(ct, ns + 1, store.serialize_cdr(tm, "bench_msgs/msg/DaqTimeChannels"))
     return path
 

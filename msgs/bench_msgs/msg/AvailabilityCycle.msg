@@ -5,8 +5,7 @@ int32 cycle                     # cylinder cycle index
 float64 fuel_availability_injected_j  # a_fch * fuel injected in the cycle [J]
 float64 fuel_availability_burned_j    # a_fch * fuel burned in the cycle [J]
 AvailabilityTerms main           # one sample each: cumulative over the cycle [J]
-AvailabilityTerms pre           # prechamber terms
-AvailabilityTerms cylinder_total  # whole-cylinder terms (main + prechamber; throat terms cancel)
+AvailabilityTerms pre           # prechamber terms; the whole cylinder is main + pre (as in AvailabilityRates)
 float64 work_pct                 # % of injected fuel availability
 float64 heat_loss_pct           # heat-loss availability, % of injected fuel availability
 float64 irreversibility_pct     # irreversibilities, % of injected fuel availability

@@ -4,4 +4,4 @@ string driver                   # driver that produced the data: sim | replay | 
 string[] names                  # channel names, e.g. cyl1_main_p
 string[] units                  # channel units, e.g. bar
 float64[] crank_angle_deg       # engine crank angle of each sample [degCA] (n_samples)
-float64[] values                # n_channels x n_samples row-major (channel-major)
+float32[] values                # n_channels x n_samples row-major (channel-major); float32: finer than any sensor, see the channel table

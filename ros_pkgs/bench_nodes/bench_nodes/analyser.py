@@ -42,23 +42,23 @@ def _seq(a) -> list:
     return convert.to_seq(np.asarray(a, dtype=np.float64).reshape(-1))
 
 
-def terms_msg(chamber, intake, exhaust, throat) -> AvailabilityTerms:
-    """AvailabilityTerms from a sim_core ChamberTerms (or a per-cylinder sum) and its flow terms."""
+def terms_msg(chamber, flows: tuple | None = None) -> AvailabilityTerms:
+    """AvailabilityTerms from a sim_core ChamberTerms and its (intake, exhaust, throat) flow terms. Without
+    ``flows`` (the prechamber: constant volume, no valves, its throat term the main's negative) the work and
+    flow arrays stay empty (docs/interfaces.md)."""
     msg = AvailabilityTerms()
-    for name in TERM_FIELDS:
-        setattr(msg, f"{name}_j", _seq(chamber[name] if isinstance(chamber, dict) else getattr(chamber, name)))
-    msg.intake_flow_j, msg.exhaust_flow_j, msg.throat_flow_j = _seq(intake), _seq(exhaust), _seq(throat)
+    for name in TERM_FIELDS if flows is not None else TERM_FIELDS[1:]:
+        setattr(msg, f"{name}_j", _seq(getattr(chamber, name)))
+    if flows is not None:
+        msg.intake_flow_j, msg.exhaust_flow_j, msg.throat_flow_j = (_seq(f) for f in flows)
     return msg
 
 
 def rates_msgs(terms):
-    """(main, pre, cylinder_total) AvailabilityTerms of a CylinderTerms: intake in, exhaust out, throat into
-    the volume (prechamber -> main positive for the main chamber)."""
-    zero = np.zeros(len(terms))
-    main = terms_msg(terms.main, terms.intake_flow, terms.exhaust_flow, terms.throat_flow)
-    pre = terms_msg(terms.pre, zero, zero, -terms.throat_flow)
-    total = terms_msg({n: terms.total(n) for n in TERM_FIELDS}, terms.intake_flow, terms.exhaust_flow, zero)
-    return main, pre, total
+    """(main, pre) AvailabilityTerms of a CylinderTerms: intake in, exhaust out, throat prechamber -> main into
+    the main chamber; the whole cylinder is main + pre."""
+    return (terms_msg(terms.main, (terms.intake_flow, terms.exhaust_flow, terms.throat_flow)),
+            terms_msg(terms.pre))
 
 
 def _summed(obj):
@@ -70,9 +70,8 @@ def _summed(obj):
 
 def cycle_msg(result, stamp) -> AvailabilityCycle:
     s = result.summary
-    main, pre, total = rates_msgs(_summed(result.terms))
-    msg = AvailabilityCycle(stamp=stamp, cylinder=result.cylinder, cycle=result.cycle, main=main, pre=pre,
-                            cylinder_total=total)
+    main, pre = rates_msgs(_summed(result.terms))
+    msg = AvailabilityCycle(stamp=stamp, cylinder=result.cylinder, cycle=result.cycle, main=main, pre=pre)
     for key in ("fuel_availability_injected_j", "fuel_availability_burned_j", "work_pct", "heat_loss_pct",
                 "irreversibility_pct", "main_irreversibility_share_pct", "prechamber_heat_loss_share_pct",
                 "throat_flow_availability_pct", "exhaust_pct", "cycle_closure_pct",
@@ -137,7 +136,7 @@ class AnalyserNode(ObserverNode):
             out = AvailabilityRates(cylinder=index)
             convert.set_header(out, header)
             out.crank_angle_deg = _seq(rates.crank_angle_deg)
-            out.main, out.pre, out.cylinder_total = rates_msgs(rates)
+            out.main, out.pre = rates_msgs(rates)
             self.rates_pub.publish(out)
         for result in cycles:
             self.cycle_pub.publish(cycle_msg(result, stamp))

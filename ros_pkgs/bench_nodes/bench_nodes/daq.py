@@ -106,7 +106,7 @@ class DaqNode(ObserverNode):
                 out = DaqTimeChannels(stamp=convert.time_msg(float(ch.axis[-1])), driver=self.driver.name,
                                       names=list(ch.names), units=list(ch.units))
                 out.time_s = convert.to_seq(ch.axis)
-            out.values = convert.to_seq(ch.values.reshape(-1))
+            out.values = convert.to_seq(ch.values.reshape(-1), "f")   # float32: docs/interfaces.md
             (self.crank_pub if kind == "crank" else self.time_pub).publish(out)
 
     def _add_to_cycle(self, header, physical) -> None:

@@ -17,9 +17,14 @@ from bench_wire.header import Header
 from sim_core.records import N_SPECIES, BlockWindow, InjectionCommand
 
 
+_SEQ_DTYPES = {"d": np.float64, "f": np.float32, "i": np.int32}
+
+
 def to_seq(values: np.ndarray, typecode: str = "d") -> array.array:
+    """A message sequence (array.array of ``typecode``: d float64, f float32, i int32) from ``values``, rounded
+    to the nearest float32 for ``f``."""
     out = array.array(typecode)
-    out.frombytes(np.ascontiguousarray(values, dtype=np.float64 if typecode == "d" else np.int32).tobytes())
+    out.frombytes(np.ascontiguousarray(values, dtype=_SEQ_DTYPES[typecode]).tobytes())
     return out
 
 
