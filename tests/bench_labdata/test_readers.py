@@ -72,7 +72,7 @@ def test_bag_with_bench_and_standard_messages(tmp_path, trace):
     t, n = uniform(trace["time_s"], trace["speed_rpm"], 1000.0)
     bag = write_bag(tmp_path / "labbag", t, {"n_eng": ("rpm", n)}, float_topic=("/lab/torque", t[::10], n[::10] * 2))
     lab = read_lab(bag)
-    assert np.array_equal(lab.time["n_eng"].values, n) and lab.time["n_eng"].unit == "rpm"
+    assert np.array_equal(lab.time["n_eng"].values, np.float32(n)) and lab.time["n_eng"].unit == "rpm"   # DAQ values: float32
     assert np.allclose(lab.time["/lab/torque/data"].time_s, t[::10], atol=1e-9)
     assert np.array_equal(lab.time["/lab/torque/data"].values, n[::10] * 2)
 
