@@ -4,7 +4,8 @@ Rasters are bench_labdata.bag_io's: block topics (and /daq/crank) on the engine 
 angle master (plus ``cycle`` = engine cycle and ``crank_deg`` = angle within it), every other topic with
 numeric fields on its time stamps [s]. Channel names are ``<topic>/<field>`` (the /daq/time and /daq/crank
 channels keep their own names); units are the messages' own ([unit] of the .msg comment, or the /daq
-units). Values are the float64 of the messages (integers widened), so asammdf reads them back bit-equal.
+units). Values are the float64 of the messages (integers and the /daq channels' float32 widened), so asammdf reads them
+back bit-equal.
 """
 from __future__ import annotations
 
