@@ -3,7 +3,8 @@
 # expected_subscribers).
 /**:
   ros__parameters:
-    timeout_s: 2.5            # wall seconds without the next block before a node reports a fault
+    timeout_s: 0.0            # wall seconds without the next block before a fault; 0 = never (lost = gone)
+    stall_warn_s: 2.5         # wall seconds without the next block before a /rosout warning naming the late inputs
     start_timeout_s: 120.0    # wall seconds to wait for every partner to appear at start
     use_sim_time: true        # every node but the clock owner follows /clock
 dyno:

@@ -62,6 +62,7 @@ class UpOptions:
     single_process: bool = False     # all physics nodes in one process
     profile: str = "full"            # what the recorder keeps (bench_bringup.graph.PROFILES)
     domain: int | None = None        # ROS_DOMAIN_ID of every node and the console (default: the environment's)
+    namespace: str = ""              # every node and bench name under /NAME (launcher.namespace_args)
     live_port: int | None = None     # serve the topics to the Foxglove app on this port (docs/live.md)
     daq: dict = field(default_factory=dict)  # the daq node's driver and file (docs/daq.md; default the sim driver)
 
@@ -107,12 +108,19 @@ def bench_up(loaded, scenario_name: str, options: UpOptions = UpOptions()) -> Up
           f"(K = {sc.block_deg} deg){' -> ' + str(bag) if record else ''}", file=sys.stderr)
     if options.domain is not None:  # the children inherit it (launcher: env = this process's environment)
         os.environ["ROS_DOMAIN_ID"] = str(options.domain)
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # the console too: this host only
-    rclpy.init()
-    console = Console(720 // sc.block_deg, options.quiet, snap.ramp if options.ramp else None)
+    from bench_wire.qos import bench_environment
+
+    bench_environment(os.environ)   # the console too: this host only, the bench's DDS profile
+    # the console under the namespace like the nodes (remaps for every node of this process's context)
+    rclpy.init(args=["bench_console", "--ros-args", *launcher.namespace_args(options.namespace)])
+    ramp = snap.ramp if options.ramp else None
+    console = Console(720 // sc.block_deg, options.quiet, ramp)
+    # the dyno starts only once the console's ramp goal is in, so the ramp's start block is the config's
+    overrides = {"dyno": {"await_goals": 1}} if ramp is not None else {}
     try:
         run = launcher.launch_graph(nodes, plan.snapshot_path, snap.run_blocks, recording=plan.recording,
-                                    log_dir=plan.run_dir, on_tick=console.tick, single_process=options.single_process)
+                                    log_dir=plan.run_dir, on_tick=console.tick, single_process=options.single_process,
+                                    namespace=options.namespace, overrides=overrides)
     finally:
         console.close()
         rclpy.try_shutdown()

@@ -6,6 +6,12 @@ sim time inside sim_core.drivetrain.dyno, degree by degree. A goal that arrives 
 gives the same run whenever it arrived, the same as ``bench run`` of the scenario (``ramp_command``).
 Bad commands are refused with a message and change nothing.
 
+Wall-clock arrival never decides the block a ramp starts at when the launcher knows the ramp is coming
+(``bench up`` with the scenario's ramp): parameter ``await_goals`` = 1 holds the dyno's start (its initial
+state, hence the whole graph) until that many LoadRamp goals have been received and installed, so the goal's
+``start_time_s`` is always still ahead and the ramp starts at the block of that sim time, however busy the
+machine is. A goal that arrives after its start time (``bench ramp`` by hand) starts at the next block.
+
 /clock and /bench/status are not block topics: /clock is published when ``clock_period_s`` of sim time
 has passed since the last one (0 = every block), /bench/status at every ``status_period_deg`` crank degrees
 and whenever the state or the target changes; both always at the first and the last block. Every /clock
@@ -92,12 +98,23 @@ class DynoNode(PhysicsNode):
         self._ramp_complete = False
         self._ramp_errors: dict[int, str] = {}   # id(goal handle) -> why its ramp could not be installed
         self._last_shaft = self._ramp_end_shaft = self.snap.prev.shaft
+        self.await_goals = parameters.declare(
+            self, "await_goals", 0, "LoadRamp goals to receive before the dyno publishes its initial state (the "
+            "launcher sets 1 when it sends the scenario's ramp, so the ramp's start block never depends on when "
+            "the goal arrived); per run", read_only=True, min_value=0, max_value=100)
+        self._goals_received = 0
         ActionServer(self, LoadRamp, topics.LOAD_RAMP, execute_callback=self._execute_ramp,
                      goal_callback=lambda goal: GoalResponse.ACCEPT,
                      cancel_callback=lambda handle: CancelResponse.ACCEPT)
         self.create_service(Hold, topics.HOLD, self._on_hold)
         self.create_service(Stop, topics.STOP, self._on_stop)
         self.warm_up(lambda c, prev, w: schedule.step_dyno(c.dyno, w, prev.cylinders))
+
+    def ready_to_start(self) -> str:
+        waits = super().ready_to_start()
+        if waits or self._goals_received >= self.await_goals:
+            return waits
+        return f"{self.await_goals - self._goals_received} LoadRamp goal(s) (parameter await_goals)"
 
     # ---- messages -----------------------------------------------------------------------------------
     def _msgs(self, shaft, block_index: int, start_time_s: float) -> dict:
@@ -195,10 +212,12 @@ class DynoNode(PhysicsNode):
             result.success = False
             result.message = refusal or "a ramp is already running: cancel it or call /dyno/hold first"
             self.get_logger().warning(f"LoadRamp refused: {result.message}")
+            self._goals_received += 1
             handle.abort()
             return result
         self._ramp_complete = False
         self._pending_ramp = (handle, cmd)
+        self._goals_received += 1
         if goal.start_time_s > 0.0 and goal.start_time_s < float(self._last_shaft.time_s[-1]):
             self.get_logger().warning(f"LoadRamp start_time_s = {goal.start_time_s:.4f} s has passed "
                                       f"(sim time {float(self._last_shaft.time_s[-1]):.4f} s): starting now")

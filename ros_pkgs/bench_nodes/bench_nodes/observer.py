@@ -9,6 +9,8 @@ import rclpy
 from rclpy.node import Node
 
 from bench_nodes.lockstep import drain, expected_counts, make_executor, publish_blocking
+from bench_nodes.strays import BlockSequence
+from bench_wire import topics
 from bench_wire.qos import LOCKSTEP_QOS
 
 
@@ -40,16 +42,17 @@ class GatedPublisher:
                 publish_blocking(self.publisher, msg)
 
 
-def flush_publishers(node: Node, budget_s: float = 120.0) -> None:
+def flush_publishers(node: Node, budget_s: float | None = None) -> None:
     """Wait until every subscriber acknowledged what ``node`` published (before destroying it): in one-second
-    slices while the publisher still has subscribers, ``budget_s`` in all, so that a slow reader gets its
-    backlog but a vanished one does not hold the shutdown for ever."""
+    slices while the publisher still has subscribers (``budget_s`` in all if given; by default no wall-clock
+    cap, so that a slow reader on a loaded machine gets its whole backlog), while a vanished reader (unmatched
+    by DDS) does not hold the shutdown."""
     from rclpy.duration import Duration
 
-    end = time.monotonic() + budget_s
+    end = None if budget_s is None else time.monotonic() + budget_s
     try:
         for pub in list(node.publishers):
-            while time.monotonic() < end and pub.get_subscription_count() > 0:
+            while (end is None or time.monotonic() < end) and pub.get_subscription_count() > 0:
                 if pub.wait_for_all_acked(Duration(seconds=1.0)):
                     break
     except Exception:  # context already shut down: nothing left to deliver
@@ -63,9 +66,20 @@ class ObserverNode(Node):
     def __init__(self, name: str, **kwargs) -> None:
         super().__init__(name, **kwargs)
         self.messages_handled = 0
+        self._raw_topics: list[str] = []
         self._expected = expected_counts(self)
         self._gated: list[GatedPublisher] = []
         self.create_timer(0.1, lambda: [g.poll() for g in self._gated])
+        self.strays = BlockSequence(self, first=0)   # on the bench's block topics: only the next block counts
+        self.create_timer(0.5, self._watch_publishers)
+
+    def _watch_publishers(self) -> None:
+        for topic in self.strays_topics():
+            if self.count_publishers(self.resolve_topic_name(topic)) > 1:
+                self.strays.watch(topic)
+
+    def strays_topics(self) -> list[str]:
+        return [t for t in self._raw_topics if t in topics.BLOCK_PUBLISHER]
 
     def gated_publisher(self, msg_cls, topic: str) -> GatedPublisher:
         gated = GatedPublisher(self.create_publisher(msg_cls, topic, LOCKSTEP_QOS), self._expected.get(topic, 0))
@@ -89,9 +103,15 @@ class ObserverNode(Node):
         """Called once the backlog is drained, before the gates are released: a last output (none here)."""
 
     def subscribe_raw(self, msg_cls, topic: str, callback) -> None:
-        """``callback(raw)`` for each message of the reliable keep-all block ``topic``."""
+        """``callback(raw)`` for each message of the reliable keep-all block ``topic`` (on a bench block topic,
+        a stray is dropped and reported first: bench_nodes.strays)."""
+        sequenced = topic in topics.BLOCK_PUBLISHER
+        self._raw_topics.append(topic)
+
         def counted(raw):
             self.messages_handled += 1
+            if sequenced and not self.strays.accept(topic, raw):
+                return
             callback(raw)
 
         self.create_subscription(msg_cls, topic, counted, LOCKSTEP_QOS, raw=True)

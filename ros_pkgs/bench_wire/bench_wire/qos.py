@@ -15,3 +15,21 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability
 STATUS_WRITER_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                                durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+
+# Fast DDS timing that ROS QoS does not set (participant lease, heartbeat and NACK delays): config/dds_profile.xml
+PROFILES_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"
+
+
+def dds_profile_path():
+    """The bench's Fast DDS XML profile (config/dds_profile.xml)."""
+    from sim_core.config import CONFIG_DIR
+
+    return CONFIG_DIR / "dds_profile.xml"
+
+
+def bench_environment(env: dict) -> dict:
+    """``env`` with the bench's DDS defaults filled in where the caller has not set them: discovery on this
+    host only (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) and the XML profile of dds_profile_path()."""
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env.setdefault(PROFILES_ENV, str(dds_profile_path()))
+    return env

@@ -24,3 +24,9 @@ def cylinder_state(index: int) -> str:
 
 
 CYLINDERS = tuple(cylinder_state(i) for i in range(1, 7))
+
+
+# the node of the bench that publishes each block topic (bench_bringup.graph agrees: test_graph_spec); a
+# publisher of another name on one of them is not the bench's own (bench_nodes.strays)
+BLOCK_PUBLISHER = {SHAFT: "dyno", BRAKE: "dyno", AIRPATH: "turbocharger", PUMP: "fuel_pump",
+                   **{cylinder_state(i): f"cylinder_{i}" for i in range(1, 7)}}
