@@ -156,7 +156,13 @@ class Player(Node):
 
 def run(args, ros_args: list[str] | None = None) -> int:
     """Replay once and exit (``args``: checked options of ``bench_nodes.options.add_replay_arguments``)."""
+    import os
     import signal
+
+    from bench_wire.qos import bench_environment
+
+    bench_environment(os.environ)   # this host only and the bench's DDS timing: the periodic ack waits below
+    # then take ~100 ms (a heartbeat period) instead of Fast DDS's default 3 s
     if ros_args is None and getattr(args, "ros_args", None) is not None:
         ros_args = ["player", "--ros-args", *args.ros_args]
     stop = []

@@ -170,6 +170,11 @@ def run(args, ros_args: list[str] | None = None) -> int:
     """Record until SIGINT/SIGTERM; print one summary line. Returns the exit code.
 
     ``args``: checked options of ``bench_nodes.options.add_record_arguments``."""
+    import os
+
+    from bench_wire.qos import bench_environment
+
+    bench_environment(os.environ)   # this host only and the bench's DDS timing (100 ms heartbeats), unless set
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):  # first: a signal at any later point closes the bag
         signal.signal(sig, lambda *_: stop.set())
