@@ -69,17 +69,6 @@ def _param_args(params: dict) -> list[str]:
     return args
 
 
-def bench_names() -> list[str]:
-    """Every topic, service and action topic name of the bench (what ``namespace`` remaps)."""
-    names = [topics.SHAFT, topics.BRAKE, topics.AIRPATH, topics.PUMP, *topics.CYLINDERS, topics.CLOCK,
-             topics.STATUS, topics.DIAGNOSTICS, topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE,
-             topics.ANALYSER_RATES, topics.ANALYSER_CYCLE, topics.HOLD, topics.STOP]
-    # an action is five topics and services; a remap rule on the action's own name does not reach them (rcl 9)
-    names += [f"{topics.LOAD_RAMP}/_action/{part}" for part in ("send_goal", "cancel_goal", "get_result", "feedback",
-                                                                  "status")]
-    return names
-
-
 def namespaced(name: str, namespace: str) -> str:
     """``name`` (absolute) under ``namespace`` ('' = unchanged)."""
     return f"/{namespace.strip('/')}{name}" if namespace else name
@@ -90,7 +79,7 @@ def namespace_args(namespace: str) -> list[str]:
     if not namespace:
         return []
     args = ["-r", f"__ns:=/{namespace.strip('/')}"]
-    for name in bench_names():
+    for name in topics.bench_names():
         args += ["-r", f"{name}:={namespaced(name, namespace)}"]
     return args
 
