@@ -114,6 +114,6 @@ def test_start_timeouts_name_the_expected_subscriber_nodes(tmp_path):
     dyno = launcher.node_parameters(next(n for n in nodes if n.name == "dyno"), nodes, tmp_path / "s.pkl", 42,
                                     overrides={"dyno": {"await_goals": 1}})
     entry = next(e for e in dyno["expected_subscriber_nodes"] if e.startswith(topics.SHAFT + "="))
-    assert set(entry.split("=")[1].split(",")) == {"fuel_pump", "turbocharger", "daq", "recorder",
+    assert set(entry.split("=")[1].split(",")) == {"fuel_pump", "turbocharger", "daq", "analyser", "recorder",
                                                    *(f"cylinder_{i}" for i in range(1, 7))}
     assert dyno["await_goals"] == 1
