@@ -147,7 +147,7 @@ def bench(tmp_path, snapshot):
         log.close()
 
 
-WRITABLE = {"timeout_s", "stall_warn_s", "start_timeout_s", "clock_period_s", "status_period_deg"}
+WRITABLE = {"timeout_s", "stall_warn_s", "stall_fault_s", "start_timeout_s", "clock_period_s", "status_period_deg"}
 READ_ONLY = {"snapshot", "block_deg", "expected_subscribers", "expected_subscriber_nodes", "stop_after_blocks",
              "scenario", "await_goals"}
 RCLPY_OWN = {"use_sim_time", "start_type_description_service"}  # declared by rclpy itself

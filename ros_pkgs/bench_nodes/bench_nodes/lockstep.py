@@ -12,13 +12,21 @@ Faults: an input whose publisher is gone (its process exited, or DDS declared it
 lease of config/dds_profile.xml, 8 s) is a fault: the node publishes an ERROR on /diagnostics naming the topic
 and the lost publisher, and stops with ``LockstepError``. Waiting is not: a busy machine may hold a partner
 for seconds, so a block that is late by ``stall_warn_s`` of wall time is a warning in the node's log
-(/rosout; not /diagnostics, which is recorded) naming the late inputs, and the node keeps waiting (``timeout_s`` > 0 makes a stall that long a fault again, off by
-default). A message whose block index is not the next one expected is a stray (bench_nodes.strays): dropped,
+(/rosout; not /diagnostics, which is recorded) naming the late inputs, and the node keeps waiting.
+
+A stall is bounded all the same. While it waits, the node takes what its block readers hold directly
+(``take_pending``): a sample that DDS delivered but whose new-data event the executor never dispatched would
+otherwise wait forever, since in lock-step nothing else arrives on that topic until this node publishes. What
+such a poll recovers is logged and counted (``recovered``). A block still missing after the stall budget while
+its publisher is alive is a fault naming the late inputs: the budget is ``stall_fault_s`` of wall time or
+``STALL_FAULT_BLOCKS`` times the mean wall time of a block so far, whichever is longer, so a machine that runs
+the whole graph slowly gets a proportionally longer budget (``timeout_s`` > 0: a fixed wall budget instead). A message whose block index is not the next one expected is a stray (bench_nodes.strays): dropped,
 counted, reported, never a fault. At start, a node that waited ``start_timeout_s`` for its subscribers names
 every node that has not come up (``expected_subscriber_nodes``).
 
 Stop: ``request_stop()`` (the executables call it on SIGINT/SIGTERM) also ends a publish that waits on
-back-pressure, so a node asked to stop never hangs in a publish (bench_nodes.run bounds its teardown).
+back-pressure, so a node asked to stop never hangs in a publish; its process then ends without the DDS teardown
+(bench_nodes.process_end).
 """
 from __future__ import annotations
 
@@ -42,21 +50,44 @@ class LockstepError(RuntimeError):
     """The block exchange broke: a partner is gone, or (opt-in ``timeout_s``) a block is late."""
 
 
+STALL_FAULT_BLOCKS = 500   # a stall longer than this many mean block times (and stall_fault_s) is a fault
+POLL_AFTER_S = 0.5         # wall seconds without progress before the readers are polled directly
+
+
+def take_pending(node: Node, callbacks: dict) -> int:
+    """Take every sample that ``node``'s raw subscriptions in ``callbacks`` ({subscription: callback}) hold
+    and hand each to its callback, bypassing the executor; returns the number taken. Used when a node waits:
+    a sample already in the reader whose new-data event was never dispatched is then not lost to a hang."""
+    taken = 0
+    for sub, callback in callbacks.items():
+        while True:
+            try:
+                with sub.handle:
+                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+            except Exception:   # destroyed (shutting down): nothing to take
+                break
+            if got is None:
+                break
+            taken += 1
+            callback(got[0])
+    return taken
+
+
+def take_reported(node: Node, readers: dict) -> int:
+    """``take_pending`` at the end of an observer's drain, logged when it found samples never dispatched."""
+    taken = take_pending(node, readers)
+    if taken:
+        node.get_logger().warning(f"recovered {taken} sample(s) that had arrived but were not dispatched by the "
+                                  "executor")
+    return taken
+
+
 class StopRequested(Exception):
     """This process was asked to stop (SIGINT/SIGTERM) while a publish waited on back-pressure."""
 
 
 STOP = threading.Event()   # set by request_stop(): this process is stopping
 STOP_BUDGET_S = 5.0        # a physics process asked to stop is gone within this many wall seconds
-
-
-def bound_teardown(budget_s: float = STOP_BUDGET_S - 0.5) -> None:
-    """Make sure this process ends within ``budget_s`` from now: faulthandler's watchdog (a C thread that needs
-    no GIL, so it also fires when the teardown hangs inside a C call) prints where the process hung and exits
-    with code 1. Called when a stop was requested, before the nodes are destroyed."""
-    import faulthandler
-
-    faulthandler.dump_traceback_later(budget_s, exit=True)
 
 
 def request_stop() -> None:
@@ -102,6 +133,7 @@ class _Input:
     publisher_names: str = "?"
     publisher_count: int = 0
     resolved: str = ""       # the topic name after remapping (bench up --namespace)
+    recovered: int = 0       # samples taken by a poll that the executor had not dispatched
 
 
 class LockstepNode(Node):
@@ -112,8 +144,14 @@ class LockstepNode(Node):
         self.started = False
         self.timeout_s = parameters.declare(
             self, "timeout_s", 0.0, "wall seconds without the next block before the node reports a lock-step "
-            "fault (/diagnostics) and stops; 0 = never (a partner is lost only when it is gone); applied at once "
-            "when changed", min_value=0.0, max_value=86400.0, apply=lambda v: setattr(self, "timeout_s", float(v)))
+            "fault (/diagnostics) and stops, a fixed budget; 0 = the stall budget (stall_fault_s, scaled with the "
+            "block time); applied at once when changed", min_value=0.0, max_value=86400.0,
+            apply=lambda v: setattr(self, "timeout_s", float(v)))
+        self.stall_fault_s = parameters.declare(
+            self, "stall_fault_s", 60.0, "least wall seconds without the next block, while its publisher is alive, "
+            f"before the node reports a lock-step fault naming the late inputs; the budget is the longer of this and "
+            f"{STALL_FAULT_BLOCKS} mean block times; applied at once when changed", min_value=1.0, max_value=86400.0,
+            apply=lambda v: setattr(self, "stall_fault_s", float(v)))
         self.stall_warn_s = parameters.declare(
             self, "stall_warn_s", 2.5, "wall seconds without the next block before the node logs the late "
             "inputs as a warning on /rosout (it keeps waiting); applied at once when changed",
@@ -143,6 +181,8 @@ class LockstepNode(Node):
         self._status_sub = None
         self._stop_at: int | None = None
         self._stall_reported = False
+        self._readers: dict = {}   # {subscription: callback} of the block inputs, for take_pending
+        self.recovered = 0
         self.strays = BlockSequence(self, first=0, diagnostics=self._diag)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._watchdog = self.create_timer(0.25, self._check_health, clock=steady)
@@ -152,8 +192,9 @@ class LockstepNode(Node):
         """Subscribe raw to a block topic: ``advance_msgs`` gets the CDR bytes (decode with bench_wire)."""
         inp = _Input(topic, msg_cls, resolved=self.resolve_topic_name(topic))
         self._inputs[topic] = inp
-        self.create_subscription(msg_cls, topic, lambda raw, i=inp: self._on_message(i, raw), LOCKSTEP_QOS,
-                                 raw=True)
+        callback = lambda raw, i=inp: self._on_message(i, raw)   # noqa: E731
+        sub = self.create_subscription(msg_cls, topic, callback, LOCKSTEP_QOS, raw=True)
+        self._readers[sub] = callback
 
     def follow_bench_status(self, topic: str, msg_cls: type, qos: QoSProfile) -> None:
         """Finish cleanly when the bench status says STOPPED (a stop request or the end of the run)."""
@@ -283,17 +324,50 @@ class LockstepNode(Node):
         if not self._inputs:
             return
         stalled = now - self._last_progress
+        if stalled > POLL_AFTER_S:
+            self._poll_readers()
+            if self.finished or self.error is not None or self._last_progress > now:   # it moved on
+                return
         late = [f"{inp.topic} ({inp.publisher_names})" for inp in self._inputs.values()
                 if self.blocks_done not in inp.pending]
-        if self.timeout_s > 0.0 and stalled > self.timeout_s:
-            self._fail(f"timeout: no block {self.blocks_done} after {self.timeout_s:.1f} s on " + ", ".join(late),
-                       late[0] if late else "")
+        budget = self.stall_budget_s()
+        if stalled > budget:
+            self._fail(f"timeout: no block {self.blocks_done} after {budget:.1f} s on " + ", ".join(late)
+                       + " although its publisher is alive", late[0] if late else "")
         elif stalled > self.stall_warn_s and not self._stall_reported:
             # on /rosout (the node's log), not /diagnostics: /diagnostics is recorded, and a wall-clock event
             # must not change the bag of a run
             self._stall_reported = True
             self.get_logger().warning(f"waiting {stalled:.1f} s for block {self.blocks_done} on " + ", ".join(late)
                                       + " (still waiting: a partner is lost only when it is gone)")
+
+    def stall_budget_s(self) -> float:
+        """Wall seconds a block may be late while its publisher is alive before that is a fault: ``timeout_s``
+        if set, else the longer of ``stall_fault_s`` and STALL_FAULT_BLOCKS mean block times so far (before the
+        first block, the longer of ``stall_fault_s`` and ``start_timeout_s``)."""
+        if self.timeout_s > 0.0:
+            return self.timeout_s
+        if self.blocks_done == 0:   # still the start: the partners' initial states wait for theirs (await_goals)
+            return max(self.stall_fault_s, self.start_timeout_s)
+        per_block = 0.0
+        if self.started_at is not None and self.blocks_done > 0:
+            per_block = (self._last_progress - self.started_at) / self.blocks_done
+        return max(self.stall_fault_s, STALL_FAULT_BLOCKS * per_block)
+
+    def _poll_readers(self) -> None:
+        """Take what the block readers hold (take_pending); a sample found here is one the executor never
+        dispatched: count it and say so in the log (not /diagnostics: the bag must not depend on it)."""
+        before = {t: inp.last_index for t, inp in self._inputs.items()}
+        if take_pending(self, self._readers) == 0:
+            return
+        for topic, inp in self._inputs.items():
+            got = inp.last_index - before[topic]
+            if got > 0:
+                inp.recovered += got
+                self.recovered += got
+                self.get_logger().warning(f"recovered {got} sample(s) on {topic} that had arrived but were not "
+                                          f"dispatched by the executor (block {inp.last_index}; {inp.recovered} "
+                                          f"on this topic so far)")
 
     def ready_to_start(self) -> str:
         """'' when this node may publish its initial state, else what it still waits for (subclasses add to it)."""
@@ -383,17 +457,19 @@ def expected_nodes(node: Node) -> dict[str, list[str]]:
     return out
 
 
-def drain(executor, activity, idle_s: float = 0.5, max_s: float | None = None) -> None:
+def drain(executor, activity, idle_s: float = 0.5, max_s: float | None = None, poll=None) -> None:
     """Keep executing what DDS has already delivered until no message arrives for ``idle_s`` (or ``max_s``
     has passed, if given): an observer that is told to stop finishes its backlog instead of dropping it.
     No wall-clock cap by default: on a loaded machine an analyser may be minutes behind the physics, and a cap
     of 120 s lost the end of its output (test_graph_equals_in_process[1-5-False], 3163 of 3600 blocks).
-    ``activity()`` is a count of the messages handled so far (timers do not count)."""
+    ``activity()`` is a count of the messages handled so far (timers do not count). ``poll()`` (e.g.
+    ``take_pending`` of the node's readers) is called once the executor is quiet: it takes what a reader still
+    holds without a dispatched event, and the drain goes on while it finds something."""
     end = None if max_s is None else time.monotonic() + max_s
     while end is None or time.monotonic() < end:
         before = activity()
         quiet_until = time.monotonic() + idle_s
         while time.monotonic() < quiet_until:
             executor.spin_once(timeout_sec=0.05)
-        if activity() == before:
+        if activity() == before and (poll is None or poll() == 0):
             return

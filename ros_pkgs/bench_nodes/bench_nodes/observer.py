@@ -8,7 +8,8 @@ import time
 import rclpy
 from rclpy.node import Node
 
-from bench_nodes.lockstep import drain, expected_counts, make_executor, publish_blocking
+from bench_nodes.lockstep import drain, expected_counts, make_executor, publish_blocking, take_reported
+from bench_nodes.process_end import run_then_end
 from bench_nodes.strays import BlockSequence
 from bench_wire import topics
 from bench_wire.qos import LOCKSTEP_QOS
@@ -67,6 +68,7 @@ class ObserverNode(Node):
         super().__init__(name, **kwargs)
         self.messages_handled = 0
         self._raw_topics: list[str] = []
+        self.readers: dict = {}   # {subscription: callback} of subscribe_raw, for take_pending
         self._expected = expected_counts(self)
         self._gated: list[GatedPublisher] = []
         self.create_timer(0.1, lambda: [g.poll() for g in self._gated])
@@ -114,13 +116,14 @@ class ObserverNode(Node):
                 return
             callback(raw)
 
-        self.create_subscription(msg_cls, topic, counted, LOCKSTEP_QOS, raw=True)
+        self.readers[self.create_subscription(msg_cls, topic, counted, LOCKSTEP_QOS, raw=True)] = counted
 
 
 
 def spin_observer(node: Node, kind: str = "events") -> int:
     """Spin an observer node (analyser, daq: counts ``messages_handled``) until SIGINT/SIGTERM or shutdown,
-    then drain its backlog; returns the exit code.
+    then drain its backlog and flush what it published; returns the exit code. The node is not destroyed: its
+    process ends without the DDS teardown (bench_nodes.process_end).
     (rclpy 7.1.6's EventsExecutor.spin() does not serve our subscriptions; spin_once in a loop does.)"""
     import signal
 
@@ -131,24 +134,22 @@ def spin_observer(node: Node, kind: str = "events") -> int:
         signal.signal(sig, lambda *_: stop.append(1))
     executor = make_executor(kind)
     executor.add_node(node)
-    try:
-        while not stop and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-        drain(executor, lambda: node.messages_handled)
-        if isinstance(node, ObserverNode):
-            node.finish()
-            node.release_gates(executor)
-        flush_publishers(node)
-    finally:
-        executor.remove_node(node)
-        node.destroy_node()
-        rclpy.try_shutdown()
+    while not stop and rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)
+    readers = getattr(node, "readers", {})
+    drain(executor, lambda: node.messages_handled, poll=lambda: take_reported(node, readers))
+    if isinstance(node, ObserverNode):
+        node.finish()
+        node.release_gates(executor)
+    flush_publishers(node)
+    executor.remove_node(node)
     return 0
 
 
 
 def run_observer(name: str, node_cls, argv: list[str] | None = None) -> int:
-    """The executable of an observer: init rclpy, build ``node_cls`` (exit 2 naming the bad parameter), spin."""
+    """The executable of an observer: init rclpy, build ``node_cls`` (exit 2 naming the bad parameter), spin, and
+    end the process once its outputs are flushed (bench_nodes.process_end)."""
     rclpy.init(args=[name, *(sys.argv[1:] if argv is None else argv)],
                signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     try:
@@ -157,4 +158,4 @@ def run_observer(name: str, node_cls, argv: list[str] | None = None) -> int:
         print(f"{name}: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
-    return spin_observer(node)
+    run_then_end(spin_observer, node)

@@ -41,7 +41,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from bench_bag import format as fmt
 from bench_bag import order as bag_order
 from bench_bag.writer import BagWriter
-from bench_nodes.lockstep import drain, make_executor
+from bench_nodes.lockstep import drain, make_executor, take_reported
+from bench_nodes.process_end import run_then_end
 from bench_nodes.strays import BlockSequence
 from bench_wire.messages import rclpy_class
 
@@ -95,6 +96,7 @@ class Recorder(Node):
         self.depth = depth
         self.skipped: set[str] = set()
         self._subs = {}
+        self.readers: dict = {}   # {subscription: callback}, for take_pending at the end of the drain
         self._stop = stop_event or threading.Event()
         self.block_topics = set(block_topics)
         self.strays = BlockSequence(self, first=0) if self.block_topics else None
@@ -147,9 +149,10 @@ class Recorder(Node):
             if self.strays is not None and topic in self.block_topics:
                 self.strays.watch(topic)
             stamped = self.sim_time and bag_order.is_stamped(type_name)
-            self._subs[topic] = self.create_subscription(
-                cls, topic, lambda data, t=topic, s=stamped: self._on_message(t, data, s),
-                subscription_qos(offered, self.depth), raw=True)
+            callback = lambda data, t=topic, s=stamped: self._on_message(t, data, s)   # noqa: E731
+            self._subs[topic] = self.create_subscription(cls, topic, callback, subscription_qos(offered, self.depth),
+                                                         raw=True)
+            self.readers[self._subs[topic]] = callback
 
     def _on_message(self, topic: str, data: bytes, stamped: bool) -> None:
         if topic in self.block_topics and not self.strays.accept(topic, data):
@@ -166,10 +169,12 @@ class Recorder(Node):
         return self._stop.is_set()
 
 
-def run(args, ros_args: list[str] | None = None) -> int:
+def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
     """Record until SIGINT/SIGTERM; print one summary line. Returns the exit code.
 
-    ``args``: checked options of ``bench_nodes.options.add_record_arguments``."""
+    ``args``: checked options of ``bench_nodes.options.add_record_arguments``. The bag is closed before the
+    node is destroyed, so a hang in the DDS teardown cannot lose it; ``teardown=False`` (the executable, which
+    then ends its process: bench_nodes.process_end) skips destroying the node and shutting rclpy down."""
     import os
 
     from bench_wire.qos import bench_environment
@@ -195,14 +200,16 @@ def run(args, ros_args: list[str] | None = None) -> int:
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
-        drain(executor, lambda: writer.message_count)  # what DDS already delivered still goes into the bag
+        # what DDS already delivered still goes into the bag, also a sample whose event was never dispatched
+        drain(executor, lambda: writer.message_count, poll=lambda: take_reported(node, node.readers))
     finally:
+        info = writer.close() if writer is not None else None
         if executor is not None:
             executor.remove_node(node)
-        if node is not None:
-            node.destroy_node()
-        info = writer.close() if writer is not None else None
-        rclpy.try_shutdown()
+        if teardown:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
     size = (Path(args.out) / writer.file_name).stat().st_size
     print(f"recorder: {info['message_count']} messages on {len(info['topics_with_message_count'])} topics "
           f"-> {args.out} ({size / 1e6:.1f} MB)", flush=True)
@@ -215,5 +222,5 @@ def main(argv: list[str] | None = None) -> int:
 
     args = options.parse("recorder", options.add_record_arguments, options.check_record_options,
                          list(sys.argv[1:] if argv is None else argv))
-    return run(args)
+    run_then_end(run, args, None, False)
 

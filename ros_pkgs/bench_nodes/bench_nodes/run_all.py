@@ -12,7 +12,8 @@ import sys
 
 import rclpy
 
-from bench_nodes.lockstep import StopRequested, bound_teardown, make_executor, request_stop
+from bench_nodes.lockstep import StopRequested, make_executor, request_stop
+from bench_nodes.process_end import end_process
 from bench_nodes.run import node_class
 
 
@@ -67,11 +68,10 @@ def main(argv: list[str] | None = None) -> int:
                 code = 3
         for n in nodes:
             n.flush_outputs(0.3 if stop else 5.0 if code == 0 else 0.5)  # 9 nodes: within the 5 s stop budget
-    finally:
-        if stop or code:
-            bound_teardown()
-        for n in nodes:
-            executor.remove_node(n)
-            n.destroy_node()
-        rclpy.try_shutdown()
-    return 130 if stop and code == 0 else code
+    except BaseException:   # a bug: say where; the process still ends without the DDS teardown
+        import traceback
+
+        traceback.print_exc()
+        code = 1
+    # outputs flushed: end without destroy_node / shutdown (bench_nodes.process_end: a Fast DDS deadlock)
+    end_process(130 if stop and code == 0 else code)
