@@ -39,7 +39,19 @@ def add_arguments(p) -> None:
     p.add_argument("--daq-driver", metavar="NAME", help="DAQ driver of the daq node (sim, replay, mdf or an installed "
                    "one, docs/daq.md; default sim)")
     p.add_argument("--daq-file", metavar="FILE", help="the driver's file parameter (replay: CSV, mdf: MDF4)")
+    p.add_argument("--limits", metavar="FILE", help="limit table of the run (default config/limits.yaml; "
+                   "docs/reliability.md)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines")
+
+
+def _checked_limits(path):
+    """The --limits file, loaded once here so that a bad field is refused before the graph starts."""
+    if path is None:
+        return None
+    from bench_nodes.limits import load_limits
+
+    load_limits(path)
+    return Path(path)
 
 
 def run(args) -> int:
@@ -59,7 +71,8 @@ def run(args) -> int:
     options = UpOptions(quiet=args.quiet, record=not args.no_record, bag=Path(args.out) if args.out else None,
                         cycles=args.cycles, ramp=not args.no_ramp, single_process=args.single_process,
                         profile=args.profile, domain=args.domain, live_port=args.live,
-                        daq={k: v for k, v in (("driver", args.daq_driver), ("file", args.daq_file)) if v})
+                        daq={k: v for k, v in (("driver", args.daq_driver), ("file", args.daq_file)) if v},
+                        limits=_checked_limits(args.limits))
     result = bench_up(loaded, path.stem, options)
     if result.graph.interrupted:
         print("bench up: interrupted: every node was stopped", file=sys.stderr)
@@ -80,4 +93,6 @@ def run(args) -> int:
             figure = plot_cycles(report["rows"], result.run_dir / "cycles.png",
                                  f"bench up {path.name}: {result.bag.name} (from /daq/cycle)")
             print(f"bench up: cycle-by-cycle figure {figure}", file=sys.stderr)
-    return 1 if failed else (130 if result.graph.interrupted else 0)
+    if result.alarm:
+        print(f"bench up: the run ended in ALARM: {result.alarm}", file=sys.stderr)
+    return 1 if failed or result.alarm else (130 if result.graph.interrupted else 0)

@@ -12,11 +12,11 @@ def _counts(nodes):
 def test_the_physics_follow_the_jacobi_schedule_of_docs_components():
     nodes = {n.name: n for n in graph.physics_nodes()}
     assert sorted(nodes) == sorted(["dyno", "fuel_pump", "turbocharger"] + [f"cylinder_{i}" for i in range(1, 7)])
-    assert set(nodes["dyno"].subscribes) == set(topics.CYLINDERS)
+    assert set(nodes["dyno"].subscribes) == {*topics.CYLINDERS, topics.DIAGNOSTICS}   # + the others' alarms
     assert topics.SHAFT in nodes["fuel_pump"].subscribes
     for i in range(1, 7):
         cyl = nodes[f"cylinder_{i}"]
-        assert cyl.publishes == (topics.cylinder_state(i),) and cyl.parameters == {"index": i}
+        assert cyl.publishes == (topics.cylinder_state(i), topics.DIAGNOSTICS) and cyl.parameters == {"index": i}
         assert {topics.SHAFT, topics.AIRPATH, topics.PUMP} <= set(cyl.subscribes)
     # every lock-step output has a physics reader, every physics input a publisher
     published = {t for n in nodes.values() for t in n.publishes}
@@ -38,6 +38,8 @@ def test_subscriber_counts_are_derived_from_who_subscribes():
     # /bench/status: 8 followers, the console, the recorder
     assert c[topics.STATUS] == 10
     assert c[topics.ANALYSER_RATES] == 1 and c[topics.DAQ_CYCLE] == 1
+    # /diagnostics (the limit reports): the dyno and the fuel pump (the reactions), the recorder
+    assert c[topics.DIAGNOSTICS] == 3
     without = _counts(graph.bench_graph(record=False))
     assert without[topics.SHAFT] == 10 and without[topics.ANALYSER_RATES] == 0 and without[topics.CLOCK] == 8
 
@@ -49,7 +51,7 @@ def test_node_parameters_carry_the_gate_the_snapshot_and_the_run_length(tmp_path
     dyno = launcher.node_parameters(by["dyno"], nodes, snap, 42)
     assert dyno["snapshot"] == str(snap) and dyno["stop_after_blocks"] == 42
     assert dyno["expected_subscribers"] == [f"{topics.SHAFT}=11", f"{topics.BRAKE}=3", f"{topics.CLOCK}=10",
-                                           f"{topics.STATUS}=10"]
+                                           f"{topics.STATUS}=10", f"{topics.DIAGNOSTICS}=3"]
     daq = launcher.node_parameters(by["daq"], nodes, snap, 42)
     assert daq["snapshot"] == str(snap) and "stop_after_blocks" not in daq
     analyser = launcher.node_parameters(by["analyser"], nodes, snap, 42, external={topics.ANALYSER_RATES: 2})

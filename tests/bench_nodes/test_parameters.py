@@ -147,8 +147,8 @@ def bench(tmp_path, snapshot):
         log.close()
 
 
-WRITABLE = {"timeout_s", "start_timeout_s", "clock_period_s", "status_period_deg"}
-READ_ONLY = {"snapshot", "block_deg", "expected_subscribers", "stop_after_blocks", "scenario"}
+WRITABLE = {"timeout_s", "start_timeout_s", "clock_period_s", "status_period_deg", "fault_nan_at_block"}
+READ_ONLY = {"snapshot", "block_deg", "expected_subscribers", "stop_after_blocks", "scenario", "limits"}
 RCLPY_OWN = {"use_sim_time", "start_type_description_service"}  # declared by rclpy itself
 
 

@@ -64,6 +64,7 @@ class UpOptions:
     domain: int | None = None        # ROS_DOMAIN_ID of every node and the console (default: the environment's)
     live_port: int | None = None     # serve the topics to the Foxglove app on this port (docs/live.md)
     daq: dict = field(default_factory=dict)  # the daq node's driver and file (docs/daq.md; default the sim driver)
+    limits: Path | None = None       # limit table of the nodes (default config/limits.yaml; docs/reliability.md)
 
 
 @dataclass
@@ -72,6 +73,7 @@ class UpResult:
     run_dir: Path
     graph: object
     ramp_result: object | None
+    alarm: str = ""                  # the ALARM the bench went into ('' = none), from /bench/status
 
 
 def next_bag_dir(name: str) -> Path:
@@ -101,6 +103,10 @@ def bench_up(loaded, scenario_name: str, options: UpOptions = UpOptions()) -> Up
     plan = plan_run(loaded, scenario_name, progress, options.cycles, record, options.bag, options.profile,
                     options.live_port, options.daq)
     snap, nodes, bag = plan.snapshot, plan.nodes, plan.recording.bag if record else None
+    if options.limits is not None:
+        from bench_bringup.graph import with_limits
+
+        nodes = with_limits(nodes, Path(options.limits).resolve())
     n_cycles = snap.run_blocks // (720 // sc.block_deg)
     print(f"bench up: graph of {sum(n.role == 'physics' for n in nodes)} physics nodes + "
           f"{sum(n.role in ('observer', 'recorder') for n in nodes)} for {n_cycles} cycles "
@@ -116,4 +122,4 @@ def bench_up(loaded, scenario_name: str, options: UpOptions = UpOptions()) -> Up
     finally:
         console.close()
         rclpy.try_shutdown()
-    return UpResult(bag, plan.run_dir, run, console.ramp_result)
+    return UpResult(bag, plan.run_dir, run, console.ramp_result, console.alarm)

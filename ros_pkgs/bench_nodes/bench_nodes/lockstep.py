@@ -165,9 +165,14 @@ class LockstepNode(Node):
                                   message=text, hardware_id="virtual-bench")
         status.values = [KeyValue(key="topic", value=topic), KeyValue(key="blocks_done", value=str(self.blocks_done))]
         arr = DiagnosticArray(status=[status])
-        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.header.stamp = self.diagnostics_stamp()
         self._diag.publish(arr)
         self.get_logger().error(text)
+
+    def diagnostics_stamp(self):
+        """Stamp of this node's /diagnostics (the bag orders them by it): the node's clock here; the physics
+        nodes give the sim time of their latest block (bench_nodes.physics_node)."""
+        return self.get_clock().now().to_msg()
 
     def _on_message(self, inp: _Input, raw: bytes) -> None:
         index = read_header(raw).block_index

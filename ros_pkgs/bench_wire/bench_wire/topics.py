@@ -17,6 +17,7 @@ ANALYSER_PLANT_CYCLE = "/analyser/plant_cycle"
 LOAD_RAMP = "/dyno/load_ramp"
 HOLD = "/dyno/hold"
 STOP = "/bench/stop"
+EMERGENCY_STOP = "/bench/emergency_stop"
 
 
 def cylinder_state(index: int) -> str:
