@@ -111,7 +111,8 @@ class Finding:
         if self.side == "nonfinite":
             return f"{self.level.upper()}: {self.quantity}{where} is not finite"
         rel = "above" if self.side == "high" else "below"
-        text = f"{self.level.upper()}: {self.quantity}{where} = {self.value:.6g} {rel} the {self.level} level {self.limit:g}"
+        text = (f"{self.level.upper()}: {self.quantity}{where} = {self.value:.6g} {rel} the {self.level} level "
+                f"{self.limit:g}")
         return text + (f"; reaction {self.reaction}" if self.reaction else "")
 
 

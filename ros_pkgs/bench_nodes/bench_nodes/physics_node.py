@@ -45,8 +45,9 @@ class PhysicsNode(LockstepNode):
         self._outputs[topics.DIAGNOSTICS] = self._diag
         self.fault_nan_at_block = parameters.declare(
             self, "fault_nan_at_block", 0, "TEST HOOK: at this block (0 = never) the node puts a NaN into the last "
-            "sample of the first float field it publishes (the nonfinite limit's test); applies from the next "
-            "block", min_value=0, max_value=2 ** 31 - 1, apply=lambda v: setattr(self, "fault_nan_at_block", int(v)))
+            "sample of the first float field it publishes that is no axis (crank angle, time): the nonfinite "
+            "limit's test; applies from the next block", min_value=0, max_value=2 ** 31 - 1,
+            apply=lambda v: setattr(self, "fault_nan_at_block", int(v)))
 
     def diagnostics_stamp(self):
         return convert.time_msg(self._block_time_s)
@@ -81,10 +82,14 @@ class PhysicsNode(LockstepNode):
         return Header.make(block_index, w.start_deg, w.n_deg, start_time_s)
 
 
+AXES = ("crank_angle_deg", "time_s")   # the samples' positions: the test hook leaves them alone
+
+
 def _with_nan(record):
-    """A copy of ``record`` whose first float array ends with a NaN (the test hook; the node's state is untouched)."""
+    """A copy of ``record`` whose first float array that is no axis ends with a NaN (the test hook; the node's
+    state is untouched)."""
     for name, value in record.arrays().items():
-        if value.dtype.kind == "f" and value.size:
+        if value.dtype.kind == "f" and value.size and name not in AXES:
             bad = np.array(value, copy=True)
             bad.reshape(-1)[-1] = np.nan
             return dataclasses.replace(record, **{name: bad})
