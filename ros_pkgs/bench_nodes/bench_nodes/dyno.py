@@ -182,8 +182,9 @@ class DynoNode(PhysicsNode):
                  limits.check("brake_fill", lim.brake_fill, shaft.brake_fill),
                  limits.check("brake_lever", lim.brake_lever, shaft.brake_lever)]
         for i, c in enumerate(cylinders, 1):
-            found.append(limits.check("main_pmax_bar", lim.main_pmax_bar, c.main_p_pa / PA_PER_BAR, f"cylinder {i}"))
-            found.append(limits.check("pre_pmax_bar", lim.pre_pmax_bar, c.pre_p_pa / PA_PER_BAR, f"cylinder {i}"))
+            main, pre = float(c.main_p_pa.max()) / PA_PER_BAR, float(c.pre_p_pa.max()) / PA_PER_BAR
+            found.append(limits.check_extremes("main_pmax_bar", lim.main_pmax_bar, main, main, f"cylinder {i}"))
+            found.append(limits.check_extremes("pre_pmax_bar", lim.pre_pmax_bar, pre, pre, f"cylinder {i}"))
         return found
 
     def _queue_alarm(self, reaction: str, apply_at_block: int, text: str) -> None:

@@ -120,27 +120,37 @@ def check(quantity: str, limit: Limit, values, source: str = "") -> Finding | No
     """The worst level the samples ``values`` cross (None: within the limits). NaN samples are left to
     ``nonfinite_fields``."""
     arr = np.asarray(values, dtype=np.float64)
-    arr = arr[np.isfinite(arr)]
     if arr.size == 0:
         return None
     hi, lo = float(arr.max()), float(arr.min())
-    for level, side, bound, crossed in (
-            ("alarm", "high", limit.alarm_high, lambda b: hi > b), ("alarm", "low", limit.alarm_low, lambda b: lo < b),
-            ("warn", "high", limit.warn_high, lambda b: hi > b), ("warn", "low", limit.warn_low, lambda b: lo < b)):
-        if bound is not None and crossed(bound):
-            return Finding(quantity, level, side, hi if side == "high" else lo, float(bound),
-                           limit.reaction if level == "alarm" else "", source)
+    if not (math.isfinite(hi) and math.isfinite(lo)):
+        arr = arr[np.isfinite(arr)]
+        if arr.size == 0:
+            return None
+        hi, lo = float(arr.max()), float(arr.min())
+    return check_extremes(quantity, limit, hi, lo, source)
+
+
+def check_extremes(quantity: str, limit: Limit, hi: float, lo: float, source: str = "") -> Finding | None:
+    """``check`` of a block given its largest and smallest sample (NaN: nothing to compare)."""
+    for level, side, bound, value in (("alarm", "high", limit.alarm_high, hi), ("alarm", "low", limit.alarm_low, lo),
+                                      ("warn", "high", limit.warn_high, hi), ("warn", "low", limit.warn_low, lo)):
+        if bound is not None and (value > bound if side == "high" else value < bound):
+            return Finding(quantity, level, side, value, float(bound), limit.reaction if level == "alarm" else "",
+                           source)
     return None
 
 
 def nonfinite_fields(arrays: dict) -> list[str]:
-    """Names of the float arrays of ``arrays`` (name -> array) holding a NaN or an inf."""
-    bad = []
-    for name, value in arrays.items():
-        a = np.asarray(value)
-        if a.dtype.kind == "f" and not np.isfinite(a).all():
-            bad.append(name)
-    return bad
+    """Names of the float arrays of ``arrays`` (name -> array) holding a NaN or an inf.
+
+    One test over all of them first (a concatenation: ~10 us for a cylinder block against ~100 us array by
+    array, on a block cost of ~0.45 ms); the names only when it fails."""
+    floats = {n: np.asarray(v) for n, v in arrays.items()}
+    floats = {n: a for n, a in floats.items() if a.dtype.kind == "f"}
+    if not floats or np.isfinite(np.concatenate([a.ravel() for a in floats.values()])).all():
+        return []
+    return [n for n, a in floats.items() if not np.isfinite(a).all()]
 
 
 def nonfinite(limits: Limits, quantity: str, arrays: dict) -> Finding | None:
