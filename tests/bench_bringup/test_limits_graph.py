@@ -5,8 +5,9 @@ load_ramp.yaml, so the tests put one level just past it and say which):
 
 * pmax: main_pmax_bar alarm at 30 bar (the engine fires at ~60 bar), reaction hold: ALARM naming the cylinder,
   the lever held, a LoadRamp goal REJECTED; then `bench estop` from the CLI: STOPPED, the bag closed;
-* overspeed: a brake release (a LoadRamp to 0 %) past an alarm 4 rpm above the start speed, reaction fuel_cut:
-  ALARM naming the speed, the fuel pump's governor lever to 0, the rack falls;
+* overspeed: a brake release (a LoadRamp to 0 %) past a warning 2 rpm and an alarm 4 rpm above the start speed,
+  reaction fuel_cut: the WARN (/diagnostics, /bench/status) first, then ALARM naming the speed, the fuel pump's
+  governor lever to 0, the rack falls;
 * NaN: the test hook ``fault_nan_at_block`` of cylinder_3 (a parameter set at run time), reaction stop: the
   dyno stops the bench two blocks later in ALARM, the bag is closed and holds the ERROR.
 """
@@ -137,7 +138,7 @@ def test_overspeed_by_a_brake_release_cuts_the_fuel_through_the_governor_lever(t
     start_rpm = 1180.0
     table = _limits_file(tmp_path, engine_overspeed_rpm={"warn_high": start_rpm + 2.0,
                                                          "alarm_high": start_rpm + 4.0, "reaction": "fuel_cut"})
-    proc, bag_dir = up_in_background(tmp_path, "--cycles", "2000", "--no-record", "--limits", table)
+    proc, bag_dir = up_in_background(tmp_path, "--cycles", "2000", "--limits", table)
     rclpy.init()
     node = Node("limits_overspeed_test")
     racks = []
@@ -175,6 +176,16 @@ def test_overspeed_by_a_brake_release_cuts_the_fuel_through_the_governor_lever(t
     # lever 0: the governor pulls the rack towards the idle stop
     assert max(after) < min(before[-10:]) - 0.5, (before[-10:], after[:10])
     assert proc.returncode == 1 and "ended in ALARM" in err, err[-3000:]
+    # the warning came first: a WARN on /diagnostics naming the value and the level, shown in /bench/status
+    from bench_bringup.report import read_topics
+
+    statuses = read_topics(bag_dir, [topics.STATUS])[topics.STATUS]
+    first_alarm = next(i for i, m in enumerate(statuses) if m.state == "ALARM")
+    warned = [m for m in statuses[:first_alarm] if m.message.startswith("WARN ")]
+    assert warned and "engine_overspeed_rpm" in warned[0].message and "warn level 1182" in warned[0].message, \
+        [(m.state, m.message) for m in statuses[:first_alarm + 1]]
+    warns = [s for s in _bag_diagnostics(bag_dir) if _level(s) == 1 and s.name == "/dyno"]
+    assert warns and "engine_overspeed_rpm = 118" in warns[0].message and "warn level 1182" in warns[0].message
 
 
 def test_nan_injected_into_a_cylinder_stops_the_bench_in_alarm(tmp_path):

@@ -43,3 +43,21 @@ def test_warn_once_alarm_with_reaction_and_summaries_on_sim_time():
     # the same blocks give the same messages (nothing from the wall clock)
     again = LimitMonitor(_Node(), table, reaction_delay_blocks=2)
     assert _statuses(again.report(1, 0.10, [None])) == first
+
+
+def test_a_warning_and_its_end_are_reported_for_the_bench_status():
+    from bench_nodes.limit_monitor import warning_of
+
+    mon = LimitMonitor(_Node(), limits.load_limits(), reaction_delay_blocks=2)
+    lim = limits.Limit(warn_high=10.0, alarm_high=20.0)
+    mon.report(1, 0.1, [None])
+    warn = _statuses(mon.report(2, 0.2, [limits.check("q", lim, [11.0], "cylinder 2")]))
+    assert mon.warning_changes == [("q[cylinder 2]", warn[0].message)]
+    key, text, at = warning_of(warn[0])
+    assert (key, at) == ("/cylinder_2 q[cylinder 2]", 4) and text == "/cylinder_2: " + warn[0].message
+    ended = _statuses(mon.report(3, 0.3, [limits.check("q", lim, [9.0], "cylinder 2")]))
+    assert [s.level for s in ended] == [DiagnosticStatus.OK] and "back within its levels" in ended[0].message
+    assert warning_of(ended[0]) == ("/cylinder_2 q[cylinder 2]", "", 5)
+    assert mon.warning_changes == [("q[cylinder 2]", "")]
+    assert mon.report(4, 0.4, [None]) == [] and mon.warning_changes == []
+    assert warning_of(_statuses(mon.report(5, 1.0, [None]))[0]) is None   # a summary is no warning

@@ -53,8 +53,8 @@ class Console:
     def _on_status(self, msg) -> None:
         self.status = msg
         # the message names the alarm from the ALARM status on, STOPPED included (a keep-last-1 reader may get
-        # only the STOPPED that follows an emergency stop at once)
-        if (msg.state == "ALARM" or msg.message) and not self.alarm:
+        # only the STOPPED that follows an emergency stop at once); 'WARN ...' is a warning in force
+        if (msg.state == "ALARM" or (msg.message and not msg.message.startswith("WARN "))) and not self.alarm:
             self.alarm = msg.message or "ALARM"
             print(f"bench up: ALARM at block {msg.block_index}: {self.alarm}", file=sys.stderr, flush=True)
         cycle = int(msg.block_index) // self.bpc

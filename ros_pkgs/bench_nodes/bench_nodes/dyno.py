@@ -111,13 +111,16 @@ class DynoNode(PhysicsNode):
         self._alarm_queue: list[tuple[int, str, str]] = []   # (apply at block, reaction, text), not yet applied
         self._stop_at_block: int | None = None               # a stop reaction: the block the bench stops at
         self._own_alarms = 0           # alarms of our own monitor already queued
+        self._warnings: dict[str, str] = {}   # limit warnings shown in /bench/status: key -> text
+        self._warning_queue: list[tuple[int, str, str]] = []  # (apply at block, key, text or '' = ended)
         ActionServer(self, LoadRamp, topics.LOAD_RAMP, execute_callback=self._execute_ramp,
                      goal_callback=self._on_goal,
                      cancel_callback=lambda handle: CancelResponse.ACCEPT)
         self.create_service(Hold, topics.HOLD, self._on_hold)
         self.create_service(Stop, topics.STOP, self._on_stop)
         self.create_service(Stop, topics.EMERGENCY_STOP, self._on_emergency_stop)
-        self._alarms = ReactionListener(self, self._queue_alarm)
+        self._alarms = ReactionListener(self, self._queue_alarm,
+                                        lambda key, text, at: self._warning_queue.append((at, key, text)))
         self.warm_up(lambda c, prev, w: schedule.step_dyno(c.dyno, w, prev.cylinders))
 
     # ---- messages -----------------------------------------------------------------------------------
@@ -142,7 +145,14 @@ class DynoNode(PhysicsNode):
         self._next_clock_s = self._last_clock_s + self.clock_period_s
 
     def _status_key(self) -> tuple:
-        return self.state, self.target_load_pct, self.alarm_text
+        return self.state, self.target_load_pct, self.status_message
+
+    @property
+    def status_message(self) -> str:
+        """BenchStatus.message: the alarm, else the limit warnings in force ('WARN ...'), else ''."""
+        if self.alarm_text:
+            return self.alarm_text
+        return ("WARN " + "; ".join(self._warnings[k] for k in sorted(self._warnings))) if self._warnings else ""
 
     def _status(self, shaft, block_index: int) -> BenchStatus:
         w = float(shaft.speed_rad_s[-1])
@@ -151,7 +161,7 @@ class DynoNode(PhysicsNode):
                            scenario=self.scenario, block_index=block_index,
                            speed_rpm=w * RPM_PER_RAD_S,
                            load_pct=self._load_pct(shaft),
-                           target_load_pct=self.target_load_pct, message=self.alarm_text)
+                           target_load_pct=self.target_load_pct, message=self.status_message)
 
     def initial_msgs(self):
         return self._msgs(self.snap.prev.shaft, 0, self.start_time_s)
@@ -170,6 +180,9 @@ class DynoNode(PhysicsNode):
             self._queue_alarm(f.reaction, block_index + self.monitor.delay, f"{self.get_fully_qualified_name()}: "
                               f"{f.text()}")
         self._own_alarms = len(self.monitor.alarms)
+        own = self.get_fully_qualified_name()
+        self._warning_queue += [(block_index + self.monitor.delay, f"{own} {key}", text and f"{own}: {text}")
+                                for key, text in self.monitor.warning_changes]
         return {topics.DIAGNOSTICS: diagnostics, **self._msgs(shaft, block_index, t_start)}
 
     # ---- limits -----------------------------------------------------------------------------------------
@@ -195,6 +208,12 @@ class DynoNode(PhysicsNode):
         if self._stop_at_block is not None and block_index >= self._stop_at_block and self.state != "STOPPED":
             self.state = "STOPPED"
             self.stop_after_blocks = block_index     # the lock-step ends after this block
+        for at, key, text in sorted(w for w in self._warning_queue if w[0] <= block_index):
+            if text:
+                self._warnings[key] = text
+            else:
+                self._warnings.pop(key, None)
+        self._warning_queue = [w for w in self._warning_queue if w[0] > block_index]
         due = [a for a in self._alarm_queue if a[0] <= block_index]
         self._alarm_queue = [a for a in self._alarm_queue if a[0] > block_index]
         for apply_at, reaction, text in sorted(due):

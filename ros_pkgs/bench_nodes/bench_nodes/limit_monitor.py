@@ -8,7 +8,8 @@ Everything in them comes from the block (sim-time stamp, values): the same run g
 bag stays deterministic.
 
 An alarm carries ``apply_at_block``: the block from which the reacting nodes (the dyno: hold, stop; the fuel
-pump: fuel cut) apply it. ``ReactionListener`` hands them the alarms of the other nodes.
+pump: fuel cut) apply it. A warning carries it too, and so does the OK that ends it: from that block the dyno
+shows the warning in /bench/status. ``ReactionListener`` hands them the alarms and warnings of the other nodes.
 """
 from __future__ import annotations
 
@@ -32,11 +33,12 @@ def declare_limits(node):
     return load_limits(path)
 
 
-def _values(finding: Finding, apply_at_block: int | None) -> list[KeyValue]:
+def _values(finding: Finding, apply_at_block: int) -> list[KeyValue]:
     kv = [("quantity", finding.quantity), ("source", finding.source), ("level", finding.level),
           ("side", finding.side), ("value", repr(finding.value)), ("limit", repr(finding.limit))]
     if finding.level == "alarm":
-        kv += [("reaction", finding.reaction), ("apply_at_block", str(apply_at_block))]
+        kv.append(("reaction", finding.reaction))
+    kv.append(("apply_at_block", str(apply_at_block)))
     return [KeyValue(key=k, value=v) for k, v in kv]
 
 
@@ -54,6 +56,7 @@ class LimitMonitor:
         self._next_summary_s = -math.inf
         self._active: dict[str, Finding] = {}     # key -> the level crossed in the latest block
         self.alarms: list[Finding] = []           # every alarm entered, in order
+        self.warning_changes: list[tuple[str, str]] = []   # of the last report: (key, text; '' = it ended)
 
     def _array(self, t_s: float, status: DiagnosticStatus) -> DiagnosticArray:
         arr = DiagnosticArray(status=[status])
@@ -63,18 +66,30 @@ class LimitMonitor:
     def report(self, block_index: int, t_end_s: float, findings, last: bool = False) -> list[DiagnosticArray]:
         """Messages for block ``block_index`` ending at sim time ``t_end_s`` with these findings (None = ok)."""
         out = []
+        self.warning_changes = []
+        apply_at = block_index + self.delay
         now = {f.key: f for f in findings if f is not None}
         for key, f in now.items():
             before = self._active.get(key)
             if before is not None and (before.level == f.level or before.level == "alarm"):
                 continue
-            apply_at = block_index + self.delay if f.level == "alarm" else None
             if f.level == "alarm":
                 self.alarms.append(f)
+            else:
+                self.warning_changes.append((key, f.text()))
             status = DiagnosticStatus(level=LEVELS[f.level], name=self.name, message=f.text(),
                                       hardware_id=HARDWARE_ID)
             status.values = [*_values(f, apply_at), KeyValue(key="block", value=str(block_index))]
             out.append(self._array(t_end_s, status))
+        for key, f in self._active.items():
+            if f.level == "warn" and key not in now:    # back within its levels
+                self.warning_changes.append((key, ""))
+                status = DiagnosticStatus(level=DiagnosticStatus.OK, name=self.name, hardware_id=HARDWARE_ID,
+                                          message=f"OK: {key} back within its levels")
+                status.values = [KeyValue(key="quantity", value=f.quantity), KeyValue(key="source", value=f.source),
+                                 KeyValue(key="level", value="ok"), KeyValue(key="apply_at_block", value=str(apply_at)),
+                                 KeyValue(key="block", value=str(block_index))]
+                out.append(self._array(t_end_s, status))
         # an alarm stays latched in the summary; a warning clears when the quantity is back within its levels
         self._active = {**{k: f for k, f in self._active.items() if f.level == "alarm"}, **now}
         if block_index <= 1 or last or t_end_s >= self._next_summary_s:
@@ -98,6 +113,15 @@ class LimitMonitor:
         return status
 
 
+def warning_of(status: DiagnosticStatus) -> tuple[str, str, int] | None:
+    """(key, text or '' when it ended, apply_at_block) of a limit warning or its end, None for anything else."""
+    kv = {v.key: v.value for v in status.values}
+    if kv.get("level") not in ("warn", "ok") or not kv.get("apply_at_block", "").isdigit():
+        return None
+    key = f"{status.name} {kv.get('quantity', '')}[{kv.get('source', '')}]"
+    return key, (f"{status.name}: {status.message}" if kv["level"] == "warn" else ""), int(kv["apply_at_block"])
+
+
 def alarm_of(status: DiagnosticStatus) -> tuple[str, int, str] | None:
     """(reaction, apply_at_block, text) of a limit alarm on /diagnostics, None for anything else."""
     if status.level != DiagnosticStatus.ERROR:
@@ -110,15 +134,21 @@ def alarm_of(status: DiagnosticStatus) -> tuple[str, int, str] | None:
 
 class ReactionListener:
     """Subscribes to /diagnostics and calls ``on_alarm(reaction, apply_at_block, text)`` for the limit alarms
-    of the other nodes (its own node's are handled where they are found)."""
+    of the other nodes and ``on_warning(key, text, apply_at_block)`` for their warnings (text '' when one ended);
+    its own node's are handled where they are found."""
 
-    def __init__(self, node, on_alarm) -> None:
+    def __init__(self, node, on_alarm, on_warning=None) -> None:
         own = node.get_fully_qualified_name()
 
         def on_diagnostics(msg):
             for status in msg.status:
+                if status.name == own:
+                    continue
                 alarm = alarm_of(status)
-                if alarm is not None and status.name != own:
+                if alarm is not None:
                     on_alarm(*alarm)
+                warning = warning_of(status) if on_warning is not None else None
+                if warning is not None:
+                    on_warning(*warning)
 
         self.sub = node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, on_diagnostics, DIAGNOSTICS_QOS)
