@@ -56,7 +56,7 @@ def test_node_parameters_carry_the_gate_the_snapshot_and_the_run_length(tmp_path
     assert daq["snapshot"] == str(snap) and "stop_after_blocks" not in daq
     analyser = launcher.node_parameters(by["analyser"], nodes, snap, 42, external={topics.ANALYSER_RATES: 2})
     assert analyser["expected_subscribers"] == [f"{topics.ANALYSER_RATES}=3", f"{topics.ANALYSER_CYCLE}=1",
-                                                f"{topics.ANALYSER_PLANT_CYCLE}=1"]
+                                                f"{topics.ANALYSER_PLANT_CYCLE}=1", f"{topics.DIAGNOSTICS}=3"]
     assert analyser["snapshot"] == str(snap)
     assert "expected_subscribers" not in launcher.node_parameters(by["bench_console"], nodes, snap, 42)
 

@@ -48,11 +48,11 @@ def physics_nodes() -> list[NodeSpec]:
 
 
 def with_limits(nodes: list[NodeSpec], path) -> list[NodeSpec]:
-    """``nodes`` with parameter ``limits`` (the limit table file) on the physics nodes and the daq."""
+    """``nodes`` with parameter ``limits`` (the limit table file) on the physics nodes and the observers."""
     import dataclasses
 
     return [dataclasses.replace(n, parameters={**n.parameters, "limits": str(path)})
-            if n.role == "physics" or n.executable == "daq" else n for n in nodes]
+            if n.role in ("physics", "observer") else n for n in nodes]
 
 
 def observer_nodes(daq_parameters: dict | None = None) -> list[NodeSpec]:
@@ -61,7 +61,8 @@ def observer_nodes(daq_parameters: dict | None = None) -> list[NodeSpec]:
     file in ``daq_parameters``, docs/daq.md)."""
     return [
         NodeSpec("analyser", "analyser", "observer",
-                 publishes=(topics.ANALYSER_RATES, topics.ANALYSER_CYCLE, topics.ANALYSER_PLANT_CYCLE),
+                 publishes=(topics.ANALYSER_RATES, topics.ANALYSER_CYCLE, topics.ANALYSER_PLANT_CYCLE,
+                            topics.DIAGNOSTICS),
                  subscribes=(*topics.CYLINDERS, topics.SHAFT, topics.BRAKE, topics.AIRPATH)),
         NodeSpec("daq", "daq", "observer", parameters=dict(daq_parameters or {}),
                  publishes=(topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE, topics.DIAGNOSTICS),
