@@ -226,3 +226,8 @@ def test_nan_injected_into_a_cylinder_stops_the_bench_in_alarm(tmp_path):
     errors = [s for s in _bag_diagnostics(bag_dir) if _level(s) == 2 and s.name == "/cylinder_3"]
     assert errors and "not finite" in errors[0].message
     assert {v.key: v.value for v in errors[0].values}["apply_at_block"] == str(at + 2)
+
+
+def test_bench_estop_without_a_bench_says_so():
+    out = bench("estop", "--timeout", "3", timeout=120)
+    assert out.returncode == 1 and "no bench answers on /bench/emergency_stop" in out.stderr, out.stderr

@@ -142,12 +142,12 @@ def check_extremes(quantity: str, limit: Limit, hi: float, lo: float, source: st
 
 
 def nonfinite_fields(arrays: dict) -> list[str]:
-    """Names of the float arrays of ``arrays`` (name -> array) holding a NaN or an inf.
+    """Names of the float numpy arrays among ``arrays`` (name -> value, e.g. a record's ``vars``; other values are
+    skipped) holding a NaN or an inf.
 
     One test over all of them first (a concatenation: ~10 us for a cylinder block against ~100 us array by
     array, on a block cost of ~0.45 ms); the names only when it fails."""
-    floats = {n: np.asarray(v) for n, v in arrays.items()}
-    floats = {n: a for n, a in floats.items() if a.dtype.kind == "f"}
+    floats = {n: a for n, a in arrays.items() if isinstance(a, np.ndarray) and a.dtype.kind == "f"}
     if not floats or np.isfinite(np.concatenate([a.ravel() for a in floats.values()])).all():
         return []
     return [n for n, a in floats.items() if not np.isfinite(a).all()]

@@ -59,7 +59,7 @@ class PhysicsNode(LockstepNode):
         self._block_time_s = t_s
         if self.fault_nan_at_block and block_index == self.fault_nan_at_block:
             record = _with_nan(record)
-        found = [limits.nonfinite(self.limits, topic, record.arrays()), *findings]
+        found = [limits.nonfinite(self.limits, topic, vars(record)), *findings]
         last = bool(self.stop_after_blocks) and block_index >= self.stop_after_blocks
         return record, self.monitor.report(block_index, t_s, found, last=last)
 
