@@ -260,12 +260,17 @@ class LockstepNode(Node):
                                   message=text, hardware_id="virtual-bench")
         status.values = [KeyValue(key="topic", value=topic), KeyValue(key="blocks_done", value=str(self.blocks_done))]
         arr = DiagnosticArray(status=[status])
-        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.header.stamp = self.diagnostics_stamp()
         self._diag.publish(arr)
         if level == DiagnosticStatus.ERROR:   # (rclpy: one severity per logging call site)
             self.get_logger().error(text)
         else:
             self.get_logger().warning(text)
+
+    def diagnostics_stamp(self):
+        """Stamp of this node's /diagnostics (the bag orders them by it): the node's clock here; the physics
+        nodes give the sim time of their latest block (bench_nodes.physics_node)."""
+        return self.get_clock().now().to_msg()
 
     def _on_message(self, inp: _Input, raw: bytes) -> None:
         if not self.strays.accept(inp.topic, raw):   # not the next block of the bench's own publisher
