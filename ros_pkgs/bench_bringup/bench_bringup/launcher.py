@@ -25,6 +25,7 @@ from pathlib import Path
 
 from bench_bringup import graph
 from bench_bringup.graph import NodeSpec
+from bench_bringup.shm_cleanup import remove_dead_segments
 from bench_wire import topics
 from bench_wire.qos import bench_environment
 from sim_core.config import CONFIG_DIR
@@ -222,6 +223,7 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
         for s, handler in previous.items():
             signal.signal(s, handler)
         note_failures()
+        remove_dead_segments()   # the nodes ended without the DDS teardown: their shared-memory files stay
     out = {}
     for name, f in logs.items():
         f.seek(0)
