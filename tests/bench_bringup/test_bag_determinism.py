@@ -176,4 +176,25 @@ def test_two_benches_in_one_domain_under_namespaces_each_record_their_solo_bag(f
     solo = [(t, log, data) for t, log, _pub, data in _messages(first_bag)]
     second = [(t, log, data) for t, log, _pub, data in _messages(b_bag)]
     assert {t for t, _, _ in second} == {"/second" + t for t, _, _ in solo}
-    assert [(t[len("/second"):], log, data) for t, log, data in second] == solo
+    expected = [("/second" + t, log, _named_under(t, data, "second")) for t, log, data in solo]
+    # a /diagnostics status names its node with the namespace (/second/daq), which also changes the order of
+    # the reports of one stamp among themselves (bench_bag.order: by their bytes); everything else in file order
+    assert sorted(second) == sorted(expected)
+    assert [m for m in second if m[0] != "/second/diagnostics"] == [m for m in expected
+                                                                    if m[0] != "/second/diagnostics"]
+
+
+def _named_under(topic: str, data: bytes, namespace: str) -> bytes:
+    """``data`` as the bench under ``namespace`` publishes it: a /diagnostics status names /NAMESPACE/node."""
+    if topic != "/diagnostics":
+        return data
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message
+
+    from bench_wire.cdr import encode_message
+
+    msg = deserialize_message(data, DiagnosticArray)
+    assert encode_message(msg) == data   # the bench publishes canonical CDR: the round trip is exact
+    for status in msg.status:
+        status.name = f"/{namespace}{status.name}"
+    return encode_message(msg)
