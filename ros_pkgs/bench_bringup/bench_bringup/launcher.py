@@ -127,6 +127,16 @@ def recorder_arguments(nodes: list[NodeSpec], recording: Recording, namespace: s
             + (["--block-topics", *blocks] if blocks else []))
 
 
+def dump_stacks(proc: subprocess.Popen, wait_s: float = 1.0) -> None:
+    """Ask a node process that has to be killed for its Python stacks (SIGUSR1: bench_nodes.__main__ registers
+    faulthandler for it), so that its log says where it hung."""
+    try:
+        proc.send_signal(signal.SIGUSR1)
+        proc.wait(timeout=wait_s)
+    except (OSError, subprocess.TimeoutExpired):
+        pass
+
+
 def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, recording: Recording | None = None,
                  external: dict[str, int] | None = None, timeout_s: float = 3600.0, log_dir: Path | None = None,
                  on_tick=None, single_process: bool = False, namespace: str = "",
@@ -174,6 +184,7 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
             try:
                 procs[name].wait(timeout=wait_s)
             except subprocess.TimeoutExpired:
+                dump_stacks(procs[name])   # where it hung, into its log
                 procs[name].kill()
                 procs[name].wait()
 
