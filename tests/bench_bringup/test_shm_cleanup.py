@@ -1,4 +1,5 @@
-"""The Fast DDS shared-memory files of a participant that is gone are removed; a live or starting one's stay."""
+"""The Fast DDS shared-memory files of a participant that is gone are removed; a live or starting one's stay, and
+so do ports (shared by several processes)."""
 import fcntl
 import os
 import time
@@ -24,8 +25,8 @@ def test_only_the_files_of_participants_whose_lock_is_free_are_removed(tmp_path)
     fd = os.open(live[1], os.O_RDONLY)   # a live participant holds its lock file
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        assert remove_dead_segments(tmp_path) == 5
+        assert remove_dead_segments(tmp_path) == 2
     finally:
         os.close(fd)
-    assert not any(f.exists() for f in dead + dead_port)
-    assert all(f.exists() for f in live + starting) and other.exists()
+    assert not any(f.exists() for f in dead)
+    assert all(f.exists() for f in live + starting + dead_port) and other.exists()

@@ -6,8 +6,9 @@ A Fast DDS participant keeps a shared-memory segment ``/dev/shm/fastrtps_<id>`` 
 node processes end without it (bench_nodes.process_end, a Fast DDS teardown deadlock), as a killed process does,
 so their files stay behind: about 0.6 MB per participant (measured: 99 segments of 549 408 bytes and 139 port
 segments of 52 400 bytes after a day of test runs here, 60 MB of /dev/shm). ``remove_dead_segments`` deletes the
-files of every participant whose lock file is not locked any more: what ``fastdds shm clean`` does on a full ROS
-install. A lock file younger than ``min_age_s`` is left alone (its participant may be starting: it creates the
+segment files of every participant whose lock file is not locked any more (ports are left alone: several
+processes use one). The bench's own processes use no shared memory any more (UDPv4 only:
+``bench_wire.qos.bench_environment``); this clears what earlier runs and other ROS programs left. A lock file younger than ``min_age_s`` is left alone (its participant may be starting: it creates the
 file, then locks it).
 """
 from __future__ import annotations
@@ -46,13 +47,15 @@ def remove_dead_segments(shm_dir: Path = SHM_DIR, min_age_s: float = 5.0) -> int
     except OSError:
         return 0
     for lock in locks:
+        if lock.name.startswith(f"{PREFIX}port"):
+            continue   # a port is shared by the processes that send to it: its lock file does not say it is dead
         try:
             if now - lock.stat().st_mtime < min_age_s or not _unlocked(lock):
                 continue
         except OSError:
             continue
         base = lock.name[: -len(LOCK_SUFFIX)]
-        for path in (shm_dir / base, shm_dir / f"sem.{base}_mutex", lock):
+        for path in (shm_dir / base, lock):
             try:
                 path.unlink()
                 removed += 1
