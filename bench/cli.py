@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 from pathlib import Path
@@ -79,6 +80,15 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"bench {args.command}: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:
+        # a verb that reads a bag or run folder (READS_FILES): a truncated or garbage input is bad input, told in
+        # one line naming it, not a traceback (BENCH_TRACEBACK=1 shows it)
+        if not getattr(args._module, "READS_FILES", False) or os.environ.get("BENCH_TRACEBACK"):
+            raise
+        source = getattr(args, "bag", None) or getattr(args, "run_dir", None) or getattr(args, "path", None) or ""
+        text = " ".join(str(exc).split())   # one line (a YAML error points at its column on extra lines)
+        print(f"bench {args.command}: error: cannot read {source}: {type(exc).__name__}: {text}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ import sys
 from pathlib import Path
 
 HELP = "second-law (availability) analysis of a bench run directory: table, availability.json, figures"
+READS_FILES = True   # a truncated or garbage input: one line of error, exit 2 (bench.cli)
 
 ROWS = (("work_pct", "work"), ("heat_loss_pct", "heat loss"), ("irreversibility_pct", "irreversibility"),
         ("main_irreversibility_pct", "  main chamber"), ("pre_irreversibility_pct", "  prechamber"),

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 HELP = "print a summary of a bag (files, duration, topics with counts, run metadata)"
+READS_FILES = True   # a truncated or garbage input: one line of error, exit 2 (bench.cli)
 
 
 def add_arguments(p) -> None:

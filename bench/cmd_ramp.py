@@ -30,8 +30,14 @@ def run(args) -> int:
     from rclpy.signals import SignalHandlerOptions
 
     from bench_bringup.console import RampClient
+    from bench_nodes.dyno import ramp_refusal
     from bench_wire import topics
     from sim_core.run.scenarios import RampCommand
+
+    refusal = ramp_refusal(args.target, args.duration, args.start_time, args.reference_speed)
+    if refusal:   # the dyno would reject it too: say why here
+        print(f"bench ramp: refused: {refusal}", file=sys.stderr)
+        return 1
 
     # rclpy's own SIGINT handler shuts the context down, after which the cancel below could not be sent (Ctrl-C
     # then left the goal armed on the dyno): keep Python's, which raises KeyboardInterrupt and nothing else
@@ -54,7 +60,8 @@ def run(args) -> int:
         rclpy.spin_until_future_complete(node, fut, timeout_sec=args.timeout)
         handle = fut.result()
         if handle is None or not handle.accepted:
-            print("bench ramp: the bench rejected the goal", file=sys.stderr)
+            print("bench ramp: the bench rejected the goal (beyond the brake at this speed, the bench in ALARM "
+                  "or stopping: the dyno's log says which; /bench/status shows the state)", file=sys.stderr)
             return 1
         res_fut = handle.get_result_async()
         # Ctrl-C sets a flag (a KeyboardInterrupt raised inside the executor could leave it half-way through a

@@ -8,6 +8,7 @@ recovered from (empty, not MCAP, no readable topic or message) is refused with e
 from __future__ import annotations
 
 HELP = "restore a bag whose recorder was killed (complete .mcap + metadata.yaml)"
+READS_FILES = True   # a truncated or garbage input: one line of error, exit 2 (bench.cli)
 
 
 def add_arguments(p) -> None:

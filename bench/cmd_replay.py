@@ -10,6 +10,7 @@ from pathlib import Path
 from bench_nodes.options import add_replay_arguments
 
 HELP = "replay a bag: its topics with their recorded QoS, and /clock from the log times"
+READS_FILES = True   # a truncated or garbage input: one line of error, exit 2 (bench.cli)
 LIVE_PORT = 8765
 
 

@@ -33,13 +33,28 @@ def add_arguments(p) -> None:
                         "analyser cycles)")
     p.add_argument("--domain", type=int, metavar="N", help="ROS domain of this bench (0..232; default: "
                    "ROS_DOMAIN_ID), so that two benches on one host do not meet")
+    p.add_argument("--namespace", metavar="NAME", default="", help="put every node, topic, service and action of "
+                   "this bench under /NAME, so that two benches in one ROS domain do not meet (the bag's topics are "
+                   "then /NAME/...)")
     p.add_argument("--live", nargs="?", type=int, const=8765, default=None, metavar="PORT",
                    help="serve the bench topics to the Foxglove app on a WebSocket server (default port 8765; "
                         "docs/live.md)")
     p.add_argument("--daq-driver", metavar="NAME", help="DAQ driver of the daq node (sim, replay, mdf or an installed "
                    "one, docs/daq.md; default sim)")
     p.add_argument("--daq-file", metavar="FILE", help="the driver's file parameter (replay: CSV, mdf: MDF4)")
+    p.add_argument("--limits", metavar="FILE", help="limit table of the run (default config/limits.yaml; "
+                   "docs/reliability.md)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines")
+
+
+def _checked_limits(path):
+    """The --limits file, loaded once here so that a bad field is refused before the graph starts."""
+    if path is None:
+        return None
+    from bench_nodes.limits import load_limits
+
+    load_limits(path)
+    return Path(path)
 
 
 def run(args) -> int:
@@ -56,14 +71,23 @@ def run(args) -> int:
         raise ConfigError(f"--cycles = {args.cycles}: must be >= 1")
     if args.domain is not None and not 0 <= args.domain <= 232:
         raise ConfigError(f"--domain = {args.domain}: must be a ROS domain id in 0..232")
+    import re
+
+    if args.namespace and not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", args.namespace.strip("/")):
+        raise ConfigError(f"--namespace = {args.namespace!r}: must be a ROS name (a letter, then letters, digits, _)")
     options = UpOptions(quiet=args.quiet, record=not args.no_record, bag=Path(args.out) if args.out else None,
                         cycles=args.cycles, ramp=not args.no_ramp, single_process=args.single_process,
-                        profile=args.profile, domain=args.domain, live_port=args.live,
-                        daq={k: v for k, v in (("driver", args.daq_driver), ("file", args.daq_file)) if v})
+                        profile=args.profile, domain=args.domain, namespace=args.namespace.strip("/"),
+                        live_port=args.live,
+                        daq={k: v for k, v in (("driver", args.daq_driver), ("file", args.daq_file)) if v},
+                        limits=_checked_limits(args.limits))
     result = bench_up(loaded, path.stem, options)
     if result.graph.interrupted:
         print("bench up: interrupted: every node was stopped", file=sys.stderr)
     failed = {n: rc for n, rc in result.graph.returncodes.items() if rc not in (0, -2, 130)}
+    if result.graph.first_failure:
+        print(f"bench up: the first node to fail: {result.graph.first_failure} (the others followed it)",
+              file=sys.stderr)
     for name in failed:
         print(f"bench up: node {name} exited with {failed[name]}; its log: {result.run_dir / (name + '.log')}",
               file=sys.stderr)
@@ -80,4 +104,6 @@ def run(args) -> int:
             figure = plot_cycles(report["rows"], result.run_dir / "cycles.png",
                                  f"bench up {path.name}: {result.bag.name} (from /daq/cycle)")
             print(f"bench up: cycle-by-cycle figure {figure}", file=sys.stderr)
-    return 1 if failed else (130 if result.graph.interrupted else 0)
+    if result.alarm:
+        print(f"bench up: the run ended in ALARM: {result.alarm}", file=sys.stderr)
+    return 1 if failed or result.alarm else (130 if result.graph.interrupted else 0)

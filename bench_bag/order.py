@@ -11,7 +11,9 @@ No ROS import (used by the recorder, the bag writer and ``bag_recover``).
 * Order: messages sorted by (log time, topic name, cylinder, arrival).  ``cylinder`` is the
   ``uint8 cylinder`` field that follows the stamp in the analyser's types (one message per cylinder and
   stamp on one topic, published in the order the cylinder blocks happened to arrive); 0 for the other
-  types.  Among equal keys the arrival order stays (DDS keeps it per publisher).
+  types.  ``/diagnostics`` carries the reports of every node, several with one stamp: they are ordered by
+  their bytes (the status names the node).  Among equal keys the arrival order stays (DDS keeps it per
+  publisher).
 """
 from __future__ import annotations
 
@@ -35,7 +37,10 @@ STAMPED: dict[str, int | None] = {
     "bench_msgs/msg/PressureCycle": 12,       # Time (8 bytes), then cylinder
     "bench_msgs/msg/PumpState": None,
     "bench_msgs/msg/ShaftState": None,
+    "diagnostic_msgs/msg/DiagnosticArray": None,
 }
+# types whose messages of one topic and stamp come from several publishers: ordered by their bytes
+BYTES_TIE = frozenset({"diagnostic_msgs/msg/DiagnosticArray"})
 _STAMP = {True: struct.Struct("<4xiI"), False: struct.Struct(">4xiI")}
 
 
@@ -52,8 +57,10 @@ def stamp_ns(data) -> int | None:
     return sec * 1_000_000_000 + nanosec if sec >= 0 and nanosec < 1_000_000_000 else None
 
 
-def tie_key(type_name: str, data) -> int:
-    """The second-level key among messages of one topic with one log time (the cylinder, or 0)."""
+def tie_key(type_name: str, data) -> int | bytes:
+    """The second-level key among messages of one topic with one log time (the cylinder, the bytes, or 0)."""
+    if type_name in BYTES_TIE:
+        return bytes(data)
     offset = STAMPED.get(type_name)
     return data[offset] if offset is not None and len(data) > offset else 0
 

@@ -3,7 +3,9 @@
 # expected_subscribers).
 /**:
   ros__parameters:
-    timeout_s: 2.5            # wall seconds without the next block before a node reports a fault
+    timeout_s: 0.0            # a fixed wall budget for a missing block before a fault; 0 = the stall budget below
+    stall_warn_s: 2.5         # wall seconds without the next block before a /rosout warning naming the late inputs
+    stall_fault_s: 60.0       # least wall seconds a block may be missing while its publisher is alive before a fault (or 500 mean block times)
     start_timeout_s: 120.0    # wall seconds to wait for every partner to appear at start
     use_sim_time: true        # every node but the clock owner follows /clock
 dyno:

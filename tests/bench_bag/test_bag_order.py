@@ -38,9 +38,9 @@ def test_stamped_table_is_every_type_that_starts_with_a_time_or_block_header():
     assert {n for n in bag_order.STAMPED if n.startswith("bench_msgs/")} == bench
     assert _first_field_type("rosgraph_msgs/msg/Clock") == "builtin_interfaces/Time"
     assert bag_order.is_stamped("rosgraph_msgs/msg/Clock")
-    # std_msgs/Header carries the publisher's clock (wall time for the dyno): not a sim stamp
+    # /diagnostics: every bench node stamps its reports with the sim time of its block (bench_nodes.limit_monitor)
     assert _first_field_type("diagnostic_msgs/msg/DiagnosticArray") == "std_msgs/Header"
-    assert not bag_order.is_stamped("diagnostic_msgs/msg/DiagnosticArray")
+    assert bag_order.is_stamped("diagnostic_msgs/msg/DiagnosticArray")
 
 
 @pytest.mark.parametrize("type_name", sorted(bag_order.STAMPED))
@@ -52,8 +52,11 @@ def test_stamp_and_cylinder_are_read_from_the_wire_bytes(type_name):
         msg.cylinder = 5
     data = serialize_message(msg)
     assert bag_order.stamp_ns(data) == 1234_567_890_123
-    # the analyser's topics carry all cylinders; a cylinder's own topic needs no tie-break
-    assert bag_order.tie_key(type_name, data) == (5 if bag_order.STAMPED[type_name] is not None else 0)
+    # the analyser's topics carry all cylinders; a cylinder's own topic needs no tie-break; /diagnostics
+    # (several nodes' reports with one stamp) is ordered by the bytes
+    expected = bytes(data) if type_name in bag_order.BYTES_TIE else (5 if bag_order.STAMPED[type_name] is not None
+                                                                      else 0)
+    assert bag_order.tie_key(type_name, data) == expected
     assert bag_order.stamp_ns(data[:8]) is None
     stamp.sec = -1
     assert bag_order.stamp_ns(serialize_message(msg)) is None
@@ -86,8 +89,8 @@ def _streams(n_blocks: int = 12) -> dict[str, list]:
         out["/shaft/state"].append((_stamped("/shaft/state", t), t))
         out["/analyser/rates"] += [(_stamped("/analyser/rates", t, cylinder=c), t) for c in (1, 2, 3)]
         out["/bench/status"].append((_stamped("/bench/status", t + dt, state="RUNNING"), t + dt))
-        if b % 4 == 1:  # unstamped: the log time is the /clock at arrival
-            out["/diagnostics"].append((_stamped("/diagnostics", 0), t + dt))
+        if b % 4 == 1:  # a node's report, stamped with its block's sim time
+            out["/diagnostics"].append((_stamped("/diagnostics", t + dt), t + dt))
     t_end = out["/bench/status"][-1][1]
     out["/bench/status"].append((_stamped("/bench/status", t_end, state="STOPPED"), t_end))
     return out

@@ -1,7 +1,8 @@
 """The house rule on the node graph: the same config gives the same bag, bit for bit. `bench up` twice
 (every node its own process, the recorder under sim time, the load ramp commanded through the action with
-its start time) gives two byte-identical .mcap files and metadata.yaml files (docs/bags.md, "Times and
-determinism")."""
+its start time; the second run on a machine loaded by two CPU hogs) gives two byte-identical .mcap files and
+metadata.yaml files (docs/bags.md, "Times and determinism"); two benches at once, one under a namespace, each
+record the solo run's bag (docs/reliability.md)."""
 import math
 import subprocess
 import sys
@@ -15,10 +16,11 @@ ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = str(ROOT / "config" / "scenarios" / "load_ramp.yaml")
 
 
+SMALL = ["--cycles", "3", "--set", "block_deg=10", "--set", "ramp_start_cycle=1", "--set", "ramp_time_s=0.1"]
+
+
 def _record(out: Path, *extra: str, ramp_line: bool = True) -> Path:
-    proc = subprocess.run([sys.executable, "-m", "bench", "up", SCENARIO, "--cycles", "3", "--set", "block_deg=10",
-                           "--set", "ramp_start_cycle=1", "--set", "ramp_time_s=0.1", "--out", str(out), "-q",
-                           *extra],
+    proc = subprocess.run([sys.executable, "-m", "bench", "up", SCENARIO, *SMALL, "--out", str(out), "-q", *extra],
                           cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     if ramp_line:
@@ -82,8 +84,9 @@ def test_single_process_records_the_same_physics(first_bag, tmp_path):
     /bench/status goes through the same sequence of states and targets.
 
     Not asserted: the whole file byte for byte. Under load (machine load ~14) the single-process bag once had a
-    /bench/status message at another block: the dyno publishes a status when its state or target changes, and the
-    LoadRamp goal arrives on wall time, so that block is not determined by the config."""
+    /bench/status message at another block: the LoadRamp goal arrived on wall time, after its start time. The
+    dyno now awaits the console's goal before it starts (await_goals), which removes that race; whether the
+    whole files are then equal has not been checked."""
     # the console's "LoadRamp: ramp complete" line was missing in 1 of 3 single-process runs (with the same bag):
     # not asserted here
     c = _record(tmp_path / "single" / "bag", "--single-process", ramp_line=False)
@@ -103,8 +106,17 @@ def test_single_process_records_the_same_physics(first_bag, tmp_path):
 
 
 def test_the_same_config_records_the_same_bag_bit_for_bit(first_bag, tmp_path):
+    """The second run while two CPU hogs (one per core, at the graph's own priority) load the machine for the
+    whole run: no fault, the same bytes (issue 13's stress test, bounded to one small run here; five in a row
+    and the 600-cycle run are in scripts/soak_tests.sh)."""
     a = first_bag
-    b = _record(tmp_path / "2" / "bag")
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    try:
+        b = _record(tmp_path / "2" / "bag")
+    finally:
+        for h in hogs:
+            h.kill()
+            h.wait()
     assert a.read_bytes() == b.read_bytes(), first_difference(a, b)
     assert (a.parent / "metadata.yaml").read_text() == (b.parent / "metadata.yaml").read_text()
     from bench_bag.reader import BagReader
@@ -146,3 +158,43 @@ def test_every_recorded_message_is_canonical_cdr(first_bag):
             if canonical(message.data, rclpy_class(schema.name)) != bytes(message.data):
                 stale[channel.topic] = stale.get(channel.topic, 0) + 1
     assert not stale, f"messages with non-zero padding, per topic: {stale}"
+
+
+def test_two_benches_in_one_domain_under_namespaces_each_record_their_solo_bag(first_bag, tmp_path):
+    """Two `bench up` at once in this module's ROS domain, the second under --namespace: the first records the
+    solo run's bag byte for byte, the second the solo run's messages (bytes, log times, file order) under
+    /second/... and nothing of the other bench."""
+    outs = [tmp_path / "a" / "bag", tmp_path / "b" / "bag"]
+    procs = [subprocess.Popen([sys.executable, "-m", "bench", "up", SCENARIO, *SMALL, "--out", str(out), "-q", *extra],
+                              cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for out, extra in zip(outs, ([], ["--namespace", "second"]))]
+    for proc in procs:
+        _, err = proc.communicate(timeout=900)
+        assert proc.returncode == 0 and "LoadRamp: ramp complete" in err, err[-3000:]
+    a_bag, b_bag = (out / f"{out.name}_0.mcap" for out in outs)
+    assert a_bag.read_bytes() == first_bag.read_bytes(), first_difference(first_bag, a_bag)
+    solo = [(t, log, data) for t, log, _pub, data in _messages(first_bag)]
+    second = [(t, log, data) for t, log, _pub, data in _messages(b_bag)]
+    assert {t for t, _, _ in second} == {"/second" + t for t, _, _ in solo}
+    expected = [("/second" + t, log, _named_under(t, data, "second")) for t, log, data in solo]
+    # a /diagnostics status names its node with the namespace (/second/daq), which also changes the order of
+    # the reports of one stamp among themselves (bench_bag.order: by their bytes); everything else in file order
+    assert sorted(second) == sorted(expected)
+    assert [m for m in second if m[0] != "/second/diagnostics"] == [m for m in expected
+                                                                    if m[0] != "/second/diagnostics"]
+
+
+def _named_under(topic: str, data: bytes, namespace: str) -> bytes:
+    """``data`` as the bench under ``namespace`` publishes it: a /diagnostics status names /NAMESPACE/node."""
+    if topic != "/diagnostics":
+        return data
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message
+
+    from bench_wire.cdr import encode_message
+
+    msg = deserialize_message(data, DiagnosticArray)
+    assert encode_message(msg) == data   # the bench publishes canonical CDR: the round trip is exact
+    for status in msg.status:
+        status.name = f"/{namespace}{status.name}"
+    return encode_message(msg)

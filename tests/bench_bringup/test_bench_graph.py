@@ -156,6 +156,7 @@ def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
         node.create_subscription(BrakeState, topics.BRAKE, lambda m: levers.extend(m.brake_lever), LOCKSTEP_QOS)
         client = ActionClient(node, LoadRamp, topics.LOAD_RAMP)
         assert client.wait_for_server(timeout_sec=30)
+        refused_fields = []
         for target, duration, start, ref, field in [
                 (-5.0, 0.2, 0.0, 0.0, "target_load_pct"), (120.0, 0.2, 0.0, 0.0, "target_load_pct"),
                 (math.nan, 0.2, 0.0, 0.0, "target_load_pct"), (75.0, 0.0, 0.0, 0.0, "duration_s"),
@@ -166,10 +167,9 @@ def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
             fut = client.send_goal_async(LoadRamp.Goal(target_load_pct=target, duration_s=duration,
                                                        start_time_s=start, reference_speed_rpm=ref))
             rclpy.spin_until_future_complete(node, fut, timeout_sec=30)
-            res_fut = fut.result().get_result_async()
-            rclpy.spin_until_future_complete(node, res_fut, timeout_sec=30)
-            res = res_fut.result().result
-            assert not res.success and field in res.message, (target, duration, start, ref, res.message)
+            # rejected when it arrives (never accepted then aborted); the dyno's log names the field
+            assert fut.result() is not None and not fut.result().accepted, (target, duration, start, ref)
+            refused_fields.append(field)
         # wait for 30 more brake blocks after the last refusal (an event; the deadline only bounds the test)
         seen = len(levers)
         deadline = time.monotonic() + 120.0
@@ -205,6 +205,11 @@ def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
             proc.send_signal(signal.SIGINT)
             proc.wait(timeout=30)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    rejected = [line for line in (tmp_path / "bag_run" / "dyno.log").read_text().splitlines()
+                if "LoadRamp goal rejected" in line]
+    assert len(rejected) == len(refused_fields), rejected
+    for line, field in zip(rejected, refused_fields):
+        assert field in line, (field, line)
 
 
 def test_kill_of_a_physics_node_stops_the_others_naming_it(tmp_path):

@@ -12,11 +12,11 @@ def _counts(nodes):
 def test_the_physics_follow_the_jacobi_schedule_of_docs_components():
     nodes = {n.name: n for n in graph.physics_nodes()}
     assert sorted(nodes) == sorted(["dyno", "fuel_pump", "turbocharger"] + [f"cylinder_{i}" for i in range(1, 7)])
-    assert set(nodes["dyno"].subscribes) == set(topics.CYLINDERS)
+    assert set(nodes["dyno"].subscribes) == {*topics.CYLINDERS, topics.DIAGNOSTICS}   # + the others' alarms
     assert topics.SHAFT in nodes["fuel_pump"].subscribes
     for i in range(1, 7):
         cyl = nodes[f"cylinder_{i}"]
-        assert cyl.publishes == (topics.cylinder_state(i),) and cyl.parameters == {"index": i}
+        assert cyl.publishes == (topics.cylinder_state(i), topics.DIAGNOSTICS) and cyl.parameters == {"index": i}
         assert {topics.SHAFT, topics.AIRPATH, topics.PUMP} <= set(cyl.subscribes)
     # every lock-step output has a physics reader, every physics input a publisher
     published = {t for n in nodes.values() for t in n.publishes}
@@ -38,6 +38,8 @@ def test_subscriber_counts_are_derived_from_who_subscribes():
     # /bench/status: 8 followers, the console, the recorder
     assert c[topics.STATUS] == 10
     assert c[topics.ANALYSER_RATES] == 1 and c[topics.DAQ_CYCLE] == 1
+    # /diagnostics (the limit reports): the dyno and the fuel pump (the reactions), the recorder
+    assert c[topics.DIAGNOSTICS] == 3
     without = _counts(graph.bench_graph(record=False))
     assert without[topics.SHAFT] == 10 and without[topics.ANALYSER_RATES] == 0 and without[topics.CLOCK] == 8
 
@@ -49,12 +51,12 @@ def test_node_parameters_carry_the_gate_the_snapshot_and_the_run_length(tmp_path
     dyno = launcher.node_parameters(by["dyno"], nodes, snap, 42)
     assert dyno["snapshot"] == str(snap) and dyno["stop_after_blocks"] == 42
     assert dyno["expected_subscribers"] == [f"{topics.SHAFT}=11", f"{topics.BRAKE}=3", f"{topics.CLOCK}=10",
-                                           f"{topics.STATUS}=10"]
+                                           f"{topics.STATUS}=10", f"{topics.DIAGNOSTICS}=3"]
     daq = launcher.node_parameters(by["daq"], nodes, snap, 42)
     assert daq["snapshot"] == str(snap) and "stop_after_blocks" not in daq
     analyser = launcher.node_parameters(by["analyser"], nodes, snap, 42, external={topics.ANALYSER_RATES: 2})
     assert analyser["expected_subscribers"] == [f"{topics.ANALYSER_RATES}=3", f"{topics.ANALYSER_CYCLE}=1",
-                                                f"{topics.ANALYSER_PLANT_CYCLE}=1"]
+                                                f"{topics.ANALYSER_PLANT_CYCLE}=1", f"{topics.DIAGNOSTICS}=3"]
     assert analyser["snapshot"] == str(snap)
     assert "expected_subscribers" not in launcher.node_parameters(by["bench_console"], nodes, snap, 42)
 
@@ -75,7 +77,8 @@ def test_the_recorder_records_every_topic_once_and_the_observers_outputs():
                         topics.ANALYSER_PLANT_CYCLE}
     args = launcher.recorder_arguments(nodes, launcher.Recording(Path("/b"), {"a": 1, "b": 2}))
     assert args[:4] == ["--out", "/b", "--use-sim-time", "--topics"]
-    assert args[-4:] == ["--meta", "a=1", "--meta", "b=2"]
+    assert args[args.index("--meta"):args.index("--block-topics")] == ["--meta", "a=1", "--meta", "b=2"]
+    assert set(args[args.index("--block-topics") + 1:]) == set(graph.PHYSICAL)   # strays never recorded
     assert graph.recorded_topics(graph.bench_graph(record=False)) == []
 
 
@@ -88,3 +91,31 @@ def test_node_commands_run_the_registered_executables():
     from bench_nodes.executables import EXECUTABLES
     for n in graph.bench_graph():
         assert n.executable in (EXECUTABLES if n.package == "bench_nodes" else BRINGUP), n.name
+
+
+def test_each_block_topic_has_the_one_publisher_the_stray_filter_expects():
+    nodes = graph.bench_graph(record=True)
+    publishers = {t: [n.name for n in nodes if t in n.publishes] for t in graph.PHYSICAL}
+    assert publishers == {t: [topics.BLOCK_PUBLISHER[t]] for t in graph.PHYSICAL}
+
+
+def test_a_namespace_moves_every_node_and_bench_name_and_the_recorded_topics():
+    args = launcher.node_ros_args("dyno", {}, "bench_b")
+    rules = [args[i + 1] for i, a in enumerate(args) if a == "-r"]
+    assert "__ns:=/bench_b" in rules and f"{topics.SHAFT}:=/bench_b{topics.SHAFT}" in rules
+    assert f"{topics.LOAD_RAMP}/_action/send_goal:=/bench_b{topics.LOAD_RAMP}/_action/send_goal" in rules
+    assert launcher.namespace_args("") == [] and "-r" not in launcher.node_ros_args("dyno", {})[3:]
+    nodes = graph.bench_graph(record=True)
+    rec = launcher.recorder_arguments(nodes, launcher.Recording(Path("/b"), {}), "bench_b")
+    topics_given = rec[rec.index("--topics") + 1:rec.index("--block-topics")]
+    assert topics_given and all(t.startswith("/bench_b/") for t in topics_given)
+
+
+def test_start_timeouts_name_the_expected_subscriber_nodes(tmp_path):
+    nodes = graph.bench_graph(record=True)
+    dyno = launcher.node_parameters(next(n for n in nodes if n.name == "dyno"), nodes, tmp_path / "s.pkl", 42,
+                                    overrides={"dyno": {"await_goals": 1}})
+    entry = next(e for e in dyno["expected_subscriber_nodes"] if e.startswith(topics.SHAFT + "="))
+    assert set(entry.split("=")[1].split(",")) == {"fuel_pump", "turbocharger", "daq", "analyser", "recorder",
+                                                   *(f"cylinder_{i}" for i in range(1, 7))}
+    assert dyno["await_goals"] == 1

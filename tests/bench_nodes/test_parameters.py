@@ -147,8 +147,10 @@ def bench(tmp_path, snapshot):
         log.close()
 
 
-WRITABLE = {"timeout_s", "start_timeout_s", "clock_period_s", "status_period_deg"}
-READ_ONLY = {"snapshot", "block_deg", "expected_subscribers", "stop_after_blocks", "scenario"}
+WRITABLE = {"timeout_s", "stall_warn_s", "stall_fault_s", "start_timeout_s", "clock_period_s", "status_period_deg",
+            "fault_nan_at_block"}
+READ_ONLY = {"snapshot", "block_deg", "expected_subscribers", "expected_subscriber_nodes", "stop_after_blocks",
+             "scenario", "await_goals", "limits"}
 RCLPY_OWN = {"use_sim_time", "start_type_description_service"}  # declared by rclpy itself
 
 
@@ -177,7 +179,7 @@ def test_descriptors_refusals_and_applied_changes_of_a_running_dyno(bench, snaps
     r = descriptors["block_deg"].integer_range[0]
     assert (r.from_value, r.to_value) == (1, 720)
     r = descriptors["timeout_s"].floating_point_range[0]
-    assert r.from_value > 0 and r.to_value >= 600.0
+    assert r.from_value == 0.0 and r.to_value >= 600.0   # 0 = a stall is never a fault
     r = descriptors["status_period_deg"].integer_range[0]
     assert r.from_value == 0 and r.to_value >= 720
     assert descriptors["clock_period_s"].floating_point_range[0].from_value == 0.0

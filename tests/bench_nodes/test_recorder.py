@@ -68,8 +68,8 @@ def test_recorded_bytes_equal_the_published_ones(node, tmp_path):
 def test_recorder_records_every_discovered_topic_with_sim_time(node, tmp_path):
     """Without a topic list it subscribes to topics appearing later; under use_sim_time the log time
     of a stamped type is its own stamp, of any other type the /clock time at arrival."""
-    from diagnostic_msgs.msg import DiagnosticArray
     from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import String
 
     bag = tmp_path / "all"
     proc = rp.start(bag, "--use-sim-time", "--exclude", "^/rosout$", "--exclude", "^/parameter_events$")
@@ -78,8 +78,8 @@ def test_recorder_records_every_discovered_topic_with_sim_time(node, tmp_path):
         shaft_cls = msg_defs.rclpy_class("bench_msgs/msg/ShaftState")
         assert rp.wait_subscribed([clock])
         late = node.create_publisher(shaft_cls, "/late/shaft", QoSProfile(depth=1000))
-        diag = node.create_publisher(DiagnosticArray, "/late/diag", QoSProfile(depth=1000))
-        assert rp.wait_subscribed([late, diag])
+        text = node.create_publisher(String, "/late/text", QoSProfile(depth=1000))   # no stamp of its own
+        assert rp.wait_subscribed([late, text])
         for k in range(1, 6):
             c = Clock()
             c.clock.sec = 100 + k
@@ -89,16 +89,14 @@ def test_recorder_records_every_discovered_topic_with_sim_time(node, tmp_path):
             m.header.block_index = k
             m.header.stamp.sec, m.header.stamp.nanosec = 50 + k, 7
             late.publish(m)
-            d = DiagnosticArray()
-            d.header.stamp.sec = 7000 + k  # a std_msgs/Header stamp is not a sim stamp: ignored
-            diag.publish(d)
+            text.publish(String(data=f"block {k}"))
             assert rp.wait_until(lambda: rp.live_message_count(bag) >= 3 * k, 30.0)
     finally:
         proc.send_signal(signal.SIGTERM)
         out, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err
     with BagReader(bag) as reader:
-        assert set(reader.topics) == {"/clock", "/late/shaft", "/late/diag"}
+        assert set(reader.topics) == {"/clock", "/late/shaft", "/late/text"}
         times = {}
         for topic, _data, t, pub in reader.messages():
             times.setdefault(topic, []).append(t)
@@ -106,5 +104,5 @@ def test_recorder_records_every_discovered_topic_with_sim_time(node, tmp_path):
         (run,) = reader.metadata("bench_run")
     assert times["/clock"] == [(100 + k) * 10**9 for k in range(1, 6)]
     assert times["/late/shaft"] == [(50 + k) * 10**9 + 7 for k in range(1, 6)]
-    assert times["/late/diag"] == [(100 + k) * 10**9 for k in range(1, 6)]
+    assert times["/late/text"] == [(100 + k) * 10**9 for k in range(1, 6)]
     assert run["log_time_clock"] == "sim"

@@ -15,11 +15,12 @@ STEP = {"ping": 1.0, "pong": 10.0}
 
 
 class ToyNode(LockstepNode):
-    def __init__(self, name: str, blocks: int, timeout_s: float = 2.5):
+    def __init__(self, name: str, blocks: int, timeout_s: float = 0.0, extra_params: dict | None = None):
         super().__init__(name, parameter_overrides=[
             rclpy.parameter.Parameter("stop_after_blocks", value=blocks),
             rclpy.parameter.Parameter("timeout_s", value=timeout_s),
             rclpy.parameter.Parameter("expected_subscribers", value=[f"/toy/{name}=1"]),
+            *(rclpy.parameter.Parameter(k, value=v) for k, v in (extra_params or {}).items()),
         ])
         self.me = name
         self.add_output(f"/toy/{name}", ShaftState)

@@ -62,8 +62,10 @@ class UpOptions:
     single_process: bool = False     # all physics nodes in one process
     profile: str = "full"            # what the recorder keeps (bench_bringup.graph.PROFILES)
     domain: int | None = None        # ROS_DOMAIN_ID of every node and the console (default: the environment's)
+    namespace: str = ""              # every node and bench name under /NAME (launcher.namespace_args)
     live_port: int | None = None     # serve the topics to the Foxglove app on this port (docs/live.md)
     daq: dict = field(default_factory=dict)  # the daq node's driver and file (docs/daq.md; default the sim driver)
+    limits: Path | None = None       # limit table of the nodes (default config/limits.yaml; docs/reliability.md)
 
 
 @dataclass
@@ -72,6 +74,7 @@ class UpResult:
     run_dir: Path
     graph: object
     ramp_result: object | None
+    alarm: str = ""                  # the ALARM the bench went into ('' = none), from /bench/status
 
 
 def next_bag_dir(name: str) -> Path:
@@ -101,19 +104,30 @@ def bench_up(loaded, scenario_name: str, options: UpOptions = UpOptions()) -> Up
     plan = plan_run(loaded, scenario_name, progress, options.cycles, record, options.bag, options.profile,
                     options.live_port, options.daq)
     snap, nodes, bag = plan.snapshot, plan.nodes, plan.recording.bag if record else None
+    if options.limits is not None:
+        from bench_bringup.graph import with_limits
+
+        nodes = with_limits(nodes, Path(options.limits).resolve())
     n_cycles = snap.run_blocks // (720 // sc.block_deg)
     print(f"bench up: graph of {sum(n.role == 'physics' for n in nodes)} physics nodes + "
           f"{sum(n.role in ('observer', 'recorder') for n in nodes)} for {n_cycles} cycles "
           f"(K = {sc.block_deg} deg){' -> ' + str(bag) if record else ''}", file=sys.stderr)
     if options.domain is not None:  # the children inherit it (launcher: env = this process's environment)
         os.environ["ROS_DOMAIN_ID"] = str(options.domain)
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # the console too: this host only
-    rclpy.init()
-    console = Console(720 // sc.block_deg, options.quiet, snap.ramp if options.ramp else None)
+    from bench_wire.qos import bench_environment
+
+    bench_environment(os.environ)   # the console too: this host only, the bench's DDS profile
+    # the console under the namespace like the nodes (remaps for every node of this process's context)
+    rclpy.init(args=["bench_console", "--ros-args", *launcher.namespace_args(options.namespace)])
+    ramp = snap.ramp if options.ramp else None
+    console = Console(720 // sc.block_deg, options.quiet, ramp)
+    # the dyno starts only once the console's ramp goal is in, so the ramp's start block is the config's
+    overrides = {"dyno": {"await_goals": 1}} if ramp is not None else {}
     try:
         run = launcher.launch_graph(nodes, plan.snapshot_path, snap.run_blocks, recording=plan.recording,
-                                    log_dir=plan.run_dir, on_tick=console.tick, single_process=options.single_process)
+                                    log_dir=plan.run_dir, on_tick=console.tick, single_process=options.single_process,
+                                    namespace=options.namespace, overrides=overrides)
     finally:
         console.close()
         rclpy.try_shutdown()
-    return UpResult(bag, plan.run_dir, run, console.ramp_result)
+    return UpResult(bag, plan.run_dir, run, console.ramp_result, console.alarm)

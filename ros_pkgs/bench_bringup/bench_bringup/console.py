@@ -47,10 +47,16 @@ class Console:
         self.goal_future = None
         self.result_future = None
         self.ramp_result = None
+        self.alarm = ""   # BenchStatus.message of the first ALARM seen (a limit alarm or an emergency stop)
         self.t0 = time.monotonic()
 
     def _on_status(self, msg) -> None:
         self.status = msg
+        # the message names the alarm from the ALARM status on, STOPPED included (a keep-last-1 reader may get
+        # only the STOPPED that follows an emergency stop at once); 'WARN ...' is a warning in force
+        if (msg.state == "ALARM" or (msg.message and not msg.message.startswith("WARN "))) and not self.alarm:
+            self.alarm = msg.message or "ALARM"
+            print(f"bench up: ALARM at block {msg.block_index}: {self.alarm}", file=sys.stderr, flush=True)
         cycle = int(msg.block_index) // self.bpc
         if cycle != self.last_cycle and not self.quiet:
             self.last_cycle = cycle

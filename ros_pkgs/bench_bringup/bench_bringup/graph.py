@@ -31,17 +31,28 @@ class NodeSpec:
 
 def physics_nodes() -> list[NodeSpec]:
     """dyno (brake + shaft, owns /clock and /bench/status), fuel_pump, turbocharger, cylinder_1..6."""
+    diag = topics.DIAGNOSTICS   # limit reports: every physics node publishes them, the dyno and the pump react
     nodes = [
-        NodeSpec("dyno", "dyno", "physics", publishes=(topics.SHAFT, topics.BRAKE, topics.CLOCK, topics.STATUS),
-                 subscribes=topics.CYLINDERS),
-        NodeSpec("fuel_pump", "fuel_pump", "physics", publishes=(topics.PUMP,), subscribes=(topics.SHAFT, *FOLLOW)),
-        NodeSpec("turbocharger", "turbocharger", "physics", publishes=(topics.AIRPATH,),
+        NodeSpec("dyno", "dyno", "physics",
+                 publishes=(topics.SHAFT, topics.BRAKE, topics.CLOCK, topics.STATUS, diag),
+                 subscribes=(*topics.CYLINDERS, diag)),
+        NodeSpec("fuel_pump", "fuel_pump", "physics", publishes=(topics.PUMP, diag),
+                 subscribes=(topics.SHAFT, *FOLLOW, diag)),
+        NodeSpec("turbocharger", "turbocharger", "physics", publishes=(topics.AIRPATH, diag),
                  subscribes=(topics.SHAFT, *topics.CYLINDERS, *FOLLOW)),
     ]
     nodes += [NodeSpec(f"cylinder_{i}", "cylinder", "physics", parameters={"index": i},
-                       publishes=(topics.cylinder_state(i),),
+                       publishes=(topics.cylinder_state(i), diag),
                        subscribes=(topics.SHAFT, topics.AIRPATH, topics.PUMP, *FOLLOW)) for i in range(1, 7)]
     return nodes
+
+
+def with_limits(nodes: list[NodeSpec], path) -> list[NodeSpec]:
+    """``nodes`` with parameter ``limits`` (the limit table file) on the physics nodes and the observers."""
+    import dataclasses
+
+    return [dataclasses.replace(n, parameters={**n.parameters, "limits": str(path)})
+            if n.role in ("physics", "observer") else n for n in nodes]
 
 
 def observer_nodes(daq_parameters: dict | None = None) -> list[NodeSpec]:
@@ -50,10 +61,12 @@ def observer_nodes(daq_parameters: dict | None = None) -> list[NodeSpec]:
     file in ``daq_parameters``, docs/daq.md)."""
     return [
         NodeSpec("analyser", "analyser", "observer",
-                 publishes=(topics.ANALYSER_RATES, topics.ANALYSER_CYCLE, topics.ANALYSER_PLANT_CYCLE),
+                 publishes=(topics.ANALYSER_RATES, topics.ANALYSER_CYCLE, topics.ANALYSER_PLANT_CYCLE,
+                            topics.DIAGNOSTICS),
                  subscribes=(*topics.CYLINDERS, topics.SHAFT, topics.BRAKE, topics.AIRPATH)),
         NodeSpec("daq", "daq", "observer", parameters=dict(daq_parameters or {}),
-                 publishes=(topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE), subscribes=PHYSICAL),
+                 publishes=(topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE, topics.DIAGNOSTICS),
+                 subscribes=PHYSICAL),
     ]
 
 
@@ -70,6 +83,7 @@ def recorder_node(observers: list[NodeSpec], profile: str = "full") -> NodeSpec:
     if profile not in PROFILES:
         raise ValueError(f"profile = {profile!r}: must be one of {', '.join(PROFILES)}")
     recorded = (*PHYSICAL, topics.CLOCK, topics.STATUS, topics.DIAGNOSTICS, *(t for o in observers for t in o.publishes))
+    recorded = tuple(dict.fromkeys(recorded))   # each once (the daq publishes /diagnostics too)
     if profile == "lab":
         recorded = tuple(t for t in recorded if t in LAB_TOPICS)
     return NodeSpec("recorder", "recorder", "recorder", subscribes=(*recorded, topics.CLOCK))

@@ -24,7 +24,10 @@ from bench_msgs.msg import (
     ShaftState,
 )
 
+from diagnostic_msgs.msg import DiagnosticArray
+
 from bench_nodes import parameters
+from bench_nodes.limit_monitor import LimitMonitor, declare_limits
 from bench_nodes.observer import ObserverNode, run_observer
 from bench_wire import convert, topics
 from bench_wire.codec import RecordCodec
@@ -106,6 +109,9 @@ class AnalyserNode(ObserverNode):
         self.rates_pub = self.gated_publisher(AvailabilityRates, topics.ANALYSER_RATES)
         self.cycle_pub = self.gated_publisher(AvailabilityCycle, topics.ANALYSER_CYCLE)
         self.plant_pub = self.gated_publisher(PlantAvailabilityCycle, topics.ANALYSER_PLANT_CYCLE)
+        # no limits of its own: its periodic /diagnostics summary (bench_nodes.limit_monitor), on sim time
+        self.monitor = LimitMonitor(self, declare_limits(self), reaction_delay_blocks=2)
+        self.diag_pub = self.gated_publisher(DiagnosticArray, topics.DIAGNOSTICS)
         self.codec = RecordCodec(CylinderOutput, CylinderState)
         self.shaft_codec = RecordCodec(ShaftOutput, ShaftState, BrakeState)
         self.air_codec = RecordCodec(AirPathOutput, AirPathState)
@@ -161,6 +167,8 @@ class AnalyserNode(ObserverNode):
                 continue
             for bal in self.plant.feed(block, [parts[i][1] for i in range(1, 7)]):
                 self.plant_pub.publish(plant_cycle_msg(bal))
+            for diag in self.monitor.report(nxt, read_header(parts[topics.SHAFT]).stamp_s, []):
+                self.diag_pub.publish(diag)
 
     _next_block = 0
 

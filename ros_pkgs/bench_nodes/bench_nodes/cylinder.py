@@ -43,4 +43,6 @@ class CylinderNode(PhysicsNode):
         commands = schedule.commands_by_cylinder(self.pump.decode(inputs[topics.PUMP], fields=("commands",)))
         out = schedule.step_cylinder(self.cylinder, self.window(block_index), shaft.speed_rad_s, air,
                                      commands[self.index - 1])
-        return {self.out_topic: self.codec.encode(out, self.header(block_index, float(shaft.time_s[-1])))}
+        t_s = float(shaft.time_s[-1])
+        out, diagnostics = self.monitored(block_index, t_s, out, self.out_topic)   # pmax: the dyno checks it
+        return {topics.DIAGNOSTICS: diagnostics, self.out_topic: self.codec.encode(out, self.header(block_index, t_s))}

@@ -4,6 +4,10 @@ With the ``sim`` driver it listens to every physical topic, assembles each block
 arrived, and publishes the measured crank-angle channels (/daq/crank) and time channels (/daq/time).
 Other drivers (``replay``, real ones) are read as the sim clock advances. Per engine cycle it publishes the
 test-bed summary (/daq/cycle, sim_core.measures.cycle_summary) computed from the physical topics.
+
+Limits: the time channels named in the limit table's ``daq_channels`` are compared with their levels each block;
+warnings, alarms and the periodic summary go to /diagnostics (bench_nodes.limit_monitor). The daq runs behind
+the graph, so its alarms reach the dyno late: the reaction takes effect a few blocks after the block named.
 """
 from __future__ import annotations
 
@@ -18,7 +22,10 @@ from bench_msgs.msg import (
     ShaftState,
 )
 
-from bench_nodes import parameters
+from diagnostic_msgs.msg import DiagnosticArray
+
+from bench_nodes import limits, parameters
+from bench_nodes.limit_monitor import LimitMonitor, declare_limits
 from bench_nodes.daq_drivers import load_driver
 from bench_nodes.observer import ObserverNode, run_observer
 from bench_wire import convert, topics
@@ -62,6 +69,9 @@ class DaqNode(ObserverNode):
         self.time_pub = self.gated_publisher(DaqTimeChannels, topics.DAQ_TIME)
         self.cycle_pub = self.gated_publisher(CycleSummary, topics.DAQ_CYCLE)
         self.blocks: dict[int, dict] = {}
+        self.limits = declare_limits(self)
+        self.monitor = LimitMonitor(self, self.limits, reaction_delay_blocks=2)
+        self.diag_pub = self.gated_publisher(DiagnosticArray, topics.DIAGNOSTICS)
         self.codecs = {"shaft": RecordCodec(ShaftOutput, ShaftState, BrakeState), "pump": RecordCodec(PumpOutput, PumpState),
                        "air": RecordCodec(AirPathOutput, AirPathState), "cyl": RecordCodec(CylinderOutput, CylinderState)}
         for topic, cls in PARTS.items():
@@ -108,6 +118,11 @@ class DaqNode(ObserverNode):
                 out.time_s = convert.to_seq(ch.axis)
             out.values = convert.to_seq(ch.values.reshape(-1), "f")   # float32: docs/interfaces.md
             (self.crank_pub if kind == "crank" else self.time_pub).publish(out)
+            if kind == "time":
+                findings = [limits.check(name, self.limits.daq_channels[name], row, "daq")
+                            for name, row in zip(ch.names, ch.values) if name in self.limits.daq_channels]
+                for diag in self.monitor.report(b, header.stamp_s, findings):
+                    self.diag_pub.publish(diag)
 
     def _add_to_cycle(self, header, physical) -> None:
         """Collect the blocks of the current engine cycle; publish its summary when it closes."""
@@ -130,9 +145,10 @@ class DaqNode(ObserverNode):
         self._cycle_start_s = s["time_s"]
         self._cycle_index += 1
 
-    def destroy_node(self):
+    def finish(self) -> None:
+        """The run is over and the backlog drained: stop the driver (the process ends without destroy_node)."""
+        super().finish()
         self.driver.stop()
-        return super().destroy_node()
 
 
 def main(argv: list[str] | None = None) -> int:

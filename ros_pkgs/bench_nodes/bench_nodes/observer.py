@@ -8,7 +8,10 @@ import time
 import rclpy
 from rclpy.node import Node
 
-from bench_nodes.lockstep import drain, expected_counts, make_executor, publish_blocking
+from bench_nodes.lockstep import drain, expected_counts, make_executor, publish_blocking, take_reported
+from bench_nodes.process_end import run_then_end
+from bench_nodes.strays import BlockSequence
+from bench_wire import topics
 from bench_wire.qos import LOCKSTEP_QOS
 
 
@@ -40,16 +43,17 @@ class GatedPublisher:
                 publish_blocking(self.publisher, msg)
 
 
-def flush_publishers(node: Node, budget_s: float = 120.0) -> None:
+def flush_publishers(node: Node, budget_s: float | None = None) -> None:
     """Wait until every subscriber acknowledged what ``node`` published (before destroying it): in one-second
-    slices while the publisher still has subscribers, ``budget_s`` in all, so that a slow reader gets its
-    backlog but a vanished one does not hold the shutdown for ever."""
+    slices while the publisher still has subscribers (``budget_s`` in all if given; by default no wall-clock
+    cap, so that a slow reader on a loaded machine gets its whole backlog), while a vanished reader (unmatched
+    by DDS) does not hold the shutdown."""
     from rclpy.duration import Duration
 
-    end = time.monotonic() + budget_s
+    end = None if budget_s is None else time.monotonic() + budget_s
     try:
         for pub in list(node.publishers):
-            while time.monotonic() < end and pub.get_subscription_count() > 0:
+            while (end is None or time.monotonic() < end) and pub.get_subscription_count() > 0:
                 if pub.wait_for_all_acked(Duration(seconds=1.0)):
                     break
     except Exception:  # context already shut down: nothing left to deliver
@@ -63,9 +67,21 @@ class ObserverNode(Node):
     def __init__(self, name: str, **kwargs) -> None:
         super().__init__(name, **kwargs)
         self.messages_handled = 0
+        self._raw_topics: list[str] = []
+        self.readers: dict = {}   # {subscription: callback} of subscribe_raw, for take_pending
         self._expected = expected_counts(self)
         self._gated: list[GatedPublisher] = []
         self.create_timer(0.1, lambda: [g.poll() for g in self._gated])
+        self.strays = BlockSequence(self, first=0)   # on the bench's block topics: only the next block counts
+        self.create_timer(0.5, self._watch_publishers)
+
+    def _watch_publishers(self) -> None:
+        for topic in self.strays_topics():
+            if self.count_publishers(self.resolve_topic_name(topic)) > 1:
+                self.strays.watch(topic)
+
+    def strays_topics(self) -> list[str]:
+        return [t for t in self._raw_topics if t in topics.BLOCK_PUBLISHER]
 
     def gated_publisher(self, msg_cls, topic: str) -> GatedPublisher:
         gated = GatedPublisher(self.create_publisher(msg_cls, topic, LOCKSTEP_QOS), self._expected.get(topic, 0))
@@ -89,18 +105,25 @@ class ObserverNode(Node):
         """Called once the backlog is drained, before the gates are released: a last output (none here)."""
 
     def subscribe_raw(self, msg_cls, topic: str, callback) -> None:
-        """``callback(raw)`` for each message of the reliable keep-all block ``topic``."""
+        """``callback(raw)`` for each message of the reliable keep-all block ``topic`` (on a bench block topic,
+        a stray is dropped and reported first: bench_nodes.strays)."""
+        sequenced = topic in topics.BLOCK_PUBLISHER
+        self._raw_topics.append(topic)
+
         def counted(raw):
             self.messages_handled += 1
+            if sequenced and not self.strays.accept(topic, raw):
+                return
             callback(raw)
 
-        self.create_subscription(msg_cls, topic, counted, LOCKSTEP_QOS, raw=True)
+        self.readers[self.create_subscription(msg_cls, topic, counted, LOCKSTEP_QOS, raw=True)] = counted
 
 
 
 def spin_observer(node: Node, kind: str = "events") -> int:
     """Spin an observer node (analyser, daq: counts ``messages_handled``) until SIGINT/SIGTERM or shutdown,
-    then drain its backlog; returns the exit code.
+    then drain its backlog and flush what it published; returns the exit code. The node is not destroyed: its
+    process ends without the DDS teardown (bench_nodes.process_end).
     (rclpy 7.1.6's EventsExecutor.spin() does not serve our subscriptions; spin_once in a loop does.)"""
     import signal
 
@@ -111,24 +134,22 @@ def spin_observer(node: Node, kind: str = "events") -> int:
         signal.signal(sig, lambda *_: stop.append(1))
     executor = make_executor(kind)
     executor.add_node(node)
-    try:
-        while not stop and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-        drain(executor, lambda: node.messages_handled)
-        if isinstance(node, ObserverNode):
-            node.finish()
-            node.release_gates(executor)
-        flush_publishers(node)
-    finally:
-        executor.remove_node(node)
-        node.destroy_node()
-        rclpy.try_shutdown()
+    while not stop and rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)
+    readers = getattr(node, "readers", {})
+    drain(executor, lambda: node.messages_handled, poll=lambda: take_reported(node, readers))
+    if isinstance(node, ObserverNode):
+        node.finish()
+        node.release_gates(executor)
+    flush_publishers(node)
+    executor.remove_node(node)
     return 0
 
 
 
 def run_observer(name: str, node_cls, argv: list[str] | None = None) -> int:
-    """The executable of an observer: init rclpy, build ``node_cls`` (exit 2 naming the bad parameter), spin."""
+    """The executable of an observer: init rclpy, build ``node_cls`` (exit 2 naming the bad parameter), spin, and
+    end the process once its outputs are flushed (bench_nodes.process_end)."""
     rclpy.init(args=[name, *(sys.argv[1:] if argv is None else argv)],
                signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     try:
@@ -137,4 +158,4 @@ def run_observer(name: str, node_cls, argv: list[str] | None = None) -> int:
         print(f"{name}: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
-    return spin_observer(node)
+    run_then_end(spin_observer, node)

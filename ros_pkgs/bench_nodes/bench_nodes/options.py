@@ -28,6 +28,10 @@ def add_record_arguments(p) -> None:
                         "metadata.yaml's compression_format stays empty)")
     p.add_argument("--no-canonical", action="store_true",
                    help="skip the rewrite at close that sorts the file (independent of arrival order and flushes)")
+    p.add_argument("--block-topics", nargs="+", default=[], metavar="TOPIC",
+                   help="block topics (BlockHeader first, one message per block, from block 0): a message that is "
+                        "not the next block of its topic is a stray, dropped and reported on /diagnostics, never "
+                        "recorded (bench_nodes.strays)")
     p.add_argument("--executor", choices=["events", "single"], default="events", help=argparse.SUPPRESS)
     p.add_argument("--ros-args", nargs=argparse.REMAINDER, default=None, help="ROS arguments (last)")
 

@@ -5,6 +5,9 @@
   ``max(recorded depth, 1000)`` (the graph reports depth 0 / history unknown for remote publishers),
   except for transient-local topics: the recorded depth, or 1 when unknown (a late joiner gets the
   latest message, as from a latched publisher).
+* A topic recorded with an interface hash (RIHS01) other than the installed type's is refused: the
+  player does not start (``ValueError`` naming the topic, the type and both hashes; ``bench replay`` exit 2),
+  since the stored bytes would be read with another definition.
 * Messages go out in log-time order as the stored bytes (``Publisher.publish(bytes)``).
 * ``/clock`` (rosgraph_msgs/Clock) is published from the log times: one message before the first
   message of each new log time.  A ``/clock`` topic recorded in the bag is not replayed (unless
@@ -66,6 +69,15 @@ def offer_qos(profiles: list[dict], min_depth: int = 1000) -> QoSProfile:
         avoid_ros_namespace_conventions=bool(p.get("avoid_ros_namespace_conventions", False)))
 
 
+def check_type_hash(topic: str, type_name: str, recorded: str) -> None:
+    """Refuse a topic recorded with another interface definition than the installed one (ValueError)."""
+    installed = fmt.installed_type_hash(type_name)
+    if recorded and installed and recorded != installed:
+        raise ValueError(f"topic {topic}: type {type_name} was recorded with interface hash {recorded}, the installed "
+                         f"one is {installed}: the bag's messages do not match the installed definition; "
+                         "replay refused")
+
+
 class Player(Node):
     """Publishers for the bag's topics; ``play()`` replays once."""
 
@@ -87,6 +99,7 @@ class Player(Node):
                 self.skipped.append(name)
                 self.get_logger().warning(f"not replaying {name}: type {info.type} is not installed")
                 continue
+            check_type_hash(name, info.type, info.type_hash)
             qos = offer_qos(info.offered_qos_profiles, min_depth)
             self.pubs[name] = self.create_publisher(cls, name, qos)
             self._ack_every[name] = max(1, min(FLOW_CONTROL_EVERY, qos.depth // 2))
@@ -143,7 +156,13 @@ class Player(Node):
 
 def run(args, ros_args: list[str] | None = None) -> int:
     """Replay once and exit (``args``: checked options of ``bench_nodes.options.add_replay_arguments``)."""
+    import os
     import signal
+
+    from bench_wire.qos import bench_environment
+
+    bench_environment(os.environ)   # this host only and the bench's DDS timing: the periodic ack waits below
+    # then take ~100 ms (a heartbeat period) instead of Fast DDS's default 3 s
     if ros_args is None and getattr(args, "ros_args", None) is not None:
         ros_args = ["player", "--ros-args", *args.ros_args]
     stop = []

@@ -96,6 +96,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def start_process(params: dict, ros_args: list[str] | None = None):
     """Start a pressure_analyser process with ``params`` (name -> value; None left out); returns the Popen."""
+    import os
     import subprocess
     import sys
 
@@ -103,4 +104,6 @@ def start_process(params: dict, ros_args: list[str] | None = None):
     for name, value in params.items():
         if value is not None:
             cmd += ["-p", f"{name}:={value}"]
-    return subprocess.Popen(cmd, start_new_session=True)
+    from bench_wire.qos import bench_environment
+
+    return subprocess.Popen(cmd, env=bench_environment(dict(os.environ)), start_new_session=True)

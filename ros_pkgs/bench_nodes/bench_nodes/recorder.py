@@ -18,6 +18,9 @@
   source timestamp, a wall-clock value; we keep wall clock out of the file).
 * The bag is written in arrival order and rewritten in canonical order at close (``bag_writer``).
 * Durability: ``BagWriter`` flushes and fsyncs every ``flush_period_s`` (0.5 s) of wall time.
+* Strays: on the ``block_topics`` (``--block-topics``; ``bench up`` gives the physical ones) only the next
+  block of each topic is recorded; anything else is dropped, counted and reported on /diagnostics naming the
+  publisher that is not the bench's (bench_nodes.strays), so a message published by hand never enters the bag.
 * Stop: SIGINT/SIGTERM or ``stop()`` close the bag (summary, ``metadata.yaml``); the only stdout
   output is one summary line at close.
 """
@@ -38,7 +41,9 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from bench_bag import format as fmt
 from bench_bag import order as bag_order
 from bench_bag.writer import BagWriter
-from bench_nodes.lockstep import drain, make_executor
+from bench_nodes.lockstep import drain, make_executor, take_reported
+from bench_nodes.process_end import run_then_end
+from bench_nodes.strays import BlockSequence
 from bench_wire.messages import rclpy_class
 
 LOG_TIME_CLOCK = "log_time_clock"  # run-metadata key: "sim" (stamps, /clock) or "wall" (system time)
@@ -78,7 +83,7 @@ class Recorder(Node):
     def __init__(self, writer: BagWriter | None, topics: list[str] | None = None, *, exclude: list[str] = (),
                  include_hidden: bool = False, depth: int = 1000, discovery_period_s: float = 0.5,
                  use_sim_time: bool = False, node_name: str = "recorder",
-                 stop_event: threading.Event | None = None):
+                 stop_event: threading.Event | None = None, block_topics: list[str] = ()):
         # Only force use_sim_time on: "--ros-args -p use_sim_time:=true" must keep working.
         overrides = [Parameter("use_sim_time", value=True)] if use_sim_time else []
         super().__init__(node_name, parameter_overrides=overrides)
@@ -91,7 +96,10 @@ class Recorder(Node):
         self.depth = depth
         self.skipped: set[str] = set()
         self._subs = {}
+        self.readers: dict = {}   # {subscription: callback}, for take_pending at the end of the drain
         self._stop = stop_event or threading.Event()
+        self.block_topics = set(block_topics)
+        self.strays = BlockSequence(self, first=0) if self.block_topics else None
         if writer is not None:
             self.start(writer)
 
@@ -111,7 +119,12 @@ class Recorder(Node):
         return not any(p.search(topic) for p in self.exclude)
 
     def discover(self) -> None:
-        """Subscribe to every selected topic that has publishers and no subscription yet."""
+        """Subscribe to every selected topic that has publishers and no subscription yet (and note foreign
+        publishers on the block topics, to name them if a stray of theirs arrives after they left)."""
+        if self.strays is not None:
+            for topic in self.block_topics & set(self._subs):
+                if self.count_publishers(topic) > 1:
+                    self.strays.watch(topic)
         for topic, types in self.get_topic_names_and_types():
             if topic in self._subs or topic in self.skipped or not self._selected(topic):
                 continue
@@ -133,12 +146,17 @@ class Recorder(Node):
                 definition = ""  # rosbag2 leaves it empty too when the .msg files are missing
             self.writer.add_topic(topic, type_name, distinct_profiles([qos_to_dict(q) for q in offered]),
                                   type_hash, definition)
+            if self.strays is not None and topic in self.block_topics:
+                self.strays.watch(topic)
             stamped = self.sim_time and bag_order.is_stamped(type_name)
-            self._subs[topic] = self.create_subscription(
-                cls, topic, lambda data, t=topic, s=stamped: self._on_message(t, data, s),
-                subscription_qos(offered, self.depth), raw=True)
+            callback = lambda data, t=topic, s=stamped: self._on_message(t, data, s)   # noqa: E731
+            self._subs[topic] = self.create_subscription(cls, topic, callback, subscription_qos(offered, self.depth),
+                                                         raw=True)
+            self.readers[self._subs[topic]] = callback
 
     def _on_message(self, topic: str, data: bytes, stamped: bool) -> None:
+        if topic in self.block_topics and not self.strays.accept(topic, data):
+            return   # a stray: reported on /diagnostics, never recorded
         t = bag_order.stamp_ns(data) if stamped else None
         self.writer.write(topic, data, self.get_clock().now().nanoseconds if t is None else t)
 
@@ -151,10 +169,17 @@ class Recorder(Node):
         return self._stop.is_set()
 
 
-def run(args, ros_args: list[str] | None = None) -> int:
+def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
     """Record until SIGINT/SIGTERM; print one summary line. Returns the exit code.
 
-    ``args``: checked options of ``bench_nodes.options.add_record_arguments``."""
+    ``args``: checked options of ``bench_nodes.options.add_record_arguments``. The bag is closed before the
+    node is destroyed, so a hang in the DDS teardown cannot lose it; ``teardown=False`` (the executable, which
+    then ends its process: bench_nodes.process_end) skips destroying the node and shutting rclpy down."""
+    import os
+
+    from bench_wire.qos import bench_environment
+
+    bench_environment(os.environ)   # this host only and the bench's DDS timing (100 ms heartbeats), unless set
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):  # first: a signal at any later point closes the bag
         signal.signal(sig, lambda *_: stop.set())
@@ -165,7 +190,8 @@ def run(args, ros_args: list[str] | None = None) -> int:
     try:
         rclpy.init(args=ros_args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
         node = Recorder(None, args.topics, exclude=args.exclude, include_hidden=args.include_hidden,
-                        depth=args.depth, use_sim_time=args.use_sim_time, stop_event=stop)
+                        depth=args.depth, use_sim_time=args.use_sim_time, stop_event=stop,
+                        block_topics=getattr(args, "block_topics", []))
         meta[LOG_TIME_CLOCK] = "sim" if node.sim_time else "wall"  # a fact of the recording, not a --meta
         writer = BagWriter(args.out, run_metadata=meta, flush_period_s=args.flush_period, compression=args.compression,
                            canonical=not getattr(args, "no_canonical", False))
@@ -174,14 +200,16 @@ def run(args, ros_args: list[str] | None = None) -> int:
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
-        drain(executor, lambda: writer.message_count)  # what DDS already delivered still goes into the bag
+        # what DDS already delivered still goes into the bag, also a sample whose event was never dispatched
+        drain(executor, lambda: writer.message_count, poll=lambda: take_reported(node, node.readers))
     finally:
+        info = writer.close() if writer is not None else None
         if executor is not None:
             executor.remove_node(node)
-        if node is not None:
-            node.destroy_node()
-        info = writer.close() if writer is not None else None
-        rclpy.try_shutdown()
+        if teardown:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
     size = (Path(args.out) / writer.file_name).stat().st_size
     print(f"recorder: {info['message_count']} messages on {len(info['topics_with_message_count'])} topics "
           f"-> {args.out} ({size / 1e6:.1f} MB)", flush=True)
@@ -194,5 +222,5 @@ def main(argv: list[str] | None = None) -> int:
 
     args = options.parse("recorder", options.add_record_arguments, options.check_record_options,
                          list(sys.argv[1:] if argv is None else argv))
-    return run(args)
+    run_then_end(run, args, None, False)
 

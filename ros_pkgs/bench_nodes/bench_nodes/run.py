@@ -11,7 +11,8 @@ import time
 
 import rclpy
 
-from bench_nodes.lockstep import LockstepError, spin_until_done
+from bench_nodes.lockstep import LockstepError, request_stop, spin_until_done
+from bench_nodes.process_end import end_process
 
 
 def node_class(kind: str):
@@ -47,11 +48,17 @@ def turbocharger(argv: list[str] | None = None) -> int:
 def run_physics_node(kind: str, argv: list[str] | None = None) -> int:
     """Spin one physics node of ``kind`` until its run ends; ``argv`` = sys.argv without the program name."""
     argv = [kind] + list(sys.argv[1:] if argv is None else argv)
-    # our own signal handling: Ctrl-C / SIGTERM end the spin loop, the node flushes and exits 130
+    # our own signal handling: Ctrl-C / SIGTERM end the spin loop (also a publish waiting on back-pressure),
+    # the node flushes for at most a second and the process ends at once (bench_nodes.process_end)
     rclpy.init(args=argv, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     stop = []
+
+    def on_signal(*_):
+        stop.append(1)
+        request_stop()
+
     for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.append(1))
+        signal.signal(sig, on_signal)
     try:
         node = node_class(kind)()
     except (ValueError, FileNotFoundError) as exc:
@@ -83,7 +90,10 @@ def run_physics_node(kind: str, argv: list[str] | None = None) -> int:
     except LockstepError as exc:
         print(f"error: {exc}", file=sys.stderr, flush=True)
         code = 3
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 130 if stop and code == 0 else code
+    except BaseException:   # a bug: say where; the process still ends without the DDS teardown
+        import traceback
+
+        traceback.print_exc()
+        code = 1
+    # outputs flushed by spin_until_done: end without destroy_node / shutdown (process_end: a Fast DDS deadlock)
+    end_process(130 if stop and code == 0 else code)

@@ -12,7 +12,8 @@ import sys
 
 import rclpy
 
-from bench_nodes.lockstep import make_executor
+from bench_nodes.lockstep import StopRequested, make_executor, request_stop
+from bench_nodes.process_end import end_process
 from bench_nodes.run import node_class
 
 
@@ -21,8 +22,13 @@ def main(argv: list[str] | None = None) -> int:
     plan = json.loads(open(argv[0]).read())
     rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     stop = []
+
+    def on_signal(*_):
+        stop.append(1)
+        request_stop()
+
     for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.append(1))
+        signal.signal(sig, on_signal)
     from bench_msgs.msg import BenchStatus
 
     from bench_wire import topics
@@ -48,7 +54,10 @@ def main(argv: list[str] | None = None) -> int:
     code = 0
     try:
         while not stop and not all(n.finished or n.error for n in nodes):
-            executor.spin_once(timeout_sec=0.1)
+            try:
+                executor.spin_once(timeout_sec=0.1)
+            except StopRequested:
+                break
         for n in nodes:
             if n.started_at is not None and n.finished_at is not None:
                 print(f"lockstep: {n.get_name()} {n.blocks_done} blocks in {n.finished_at - n.started_at:.3f} s",
@@ -58,10 +67,11 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"error: {n.error}", file=sys.stderr, flush=True)
                 code = 3
         for n in nodes:
-            n.flush_outputs(5.0 if code == 0 else 0.5)
-    finally:
-        for n in nodes:
-            executor.remove_node(n)
-            n.destroy_node()
-        rclpy.try_shutdown()
-    return 130 if stop and code == 0 else code
+            n.flush_outputs(0.3 if stop else 5.0 if code == 0 else 0.5)  # 9 nodes: within the 5 s stop budget
+    except BaseException:   # a bug: say where; the process still ends without the DDS teardown
+        import traceback
+
+        traceback.print_exc()
+        code = 1
+    # outputs flushed: end without destroy_node / shutdown (bench_nodes.process_end: a Fast DDS deadlock)
+    end_process(130 if stop and code == 0 else code)

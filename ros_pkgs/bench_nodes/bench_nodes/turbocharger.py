@@ -3,11 +3,13 @@ from __future__ import annotations
 
 from bench_msgs.msg import AirPathState, BrakeState, CylinderState, ShaftState
 
+from bench_nodes import limits
 from bench_nodes.physics_node import PhysicsNode
 from bench_wire import topics
 from bench_wire.codec import RecordCodec
 from sim_core.records import AirPathOutput, CylinderOutput, ShaftOutput
 from sim_core.run import schedule
+from sim_core.units import RPM_PER_RAD_S
 
 FLOW_FIELDS = ("intake_mass_kg", "intake_enthalpy_j", "exhaust_mass_kg", "exhaust_enthalpy_j")
 
@@ -32,4 +34,9 @@ class TurbochargerNode(PhysicsNode):
         cylinders = [self.cyl.decode(inputs[t], fields=FLOW_FIELDS) for t in topics.CYLINDERS]
         shaft = self.shaft.decode(inputs[topics.SHAFT], fields=("time_s", "speed_rad_s"))
         out = schedule.step_airpath(self.airpath, self.window(block_index), cylinders, shaft)
-        return {topics.AIRPATH: self.codec.encode(out, self.header(block_index, float(shaft.time_s[-1])))}
+        t_s = float(shaft.time_s[-1])
+        lim = self.limits
+        out, diagnostics = self.monitored(block_index, t_s, out, topics.AIRPATH, (
+            limits.check("exhaust_t_k", lim.exhaust_t_k, out.exhaust_t_k),
+            limits.check("tc_speed_rpm", lim.tc_speed_rpm, out.tc_speed_rad_s * RPM_PER_RAD_S)))
+        return {topics.DIAGNOSTICS: diagnostics, topics.AIRPATH: self.codec.encode(out, self.header(block_index, t_s))}

@@ -194,6 +194,8 @@ def _write(buf: bytearray, plan: Plan, obj, get=_getpath) -> None:
         k = leaf.kind
         if k == "scalar":
             _align(buf, leaf.size)
+            if isinstance(v, bytes):   # an rclpy ``byte`` field (e.g. DiagnosticStatus.level) is a 1-byte bytes
+                v = v[0]
             buf += struct.pack("<" + leaf.code, v)
         elif k == "string":
             _write_string(buf, v)

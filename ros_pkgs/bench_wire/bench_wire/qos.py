@@ -15,3 +15,29 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability
 STATUS_WRITER_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                                durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DIAGNOSTICS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+
+# Fast DDS timing that ROS QoS does not set (participant lease, heartbeat and NACK delays): config/dds_profile.xml
+PROFILES_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"
+
+
+def dds_profile_path():
+    """The bench's Fast DDS XML profile (config/dds_profile.xml)."""
+    from sim_core.config import CONFIG_DIR
+
+    return CONFIG_DIR / "dds_profile.xml"
+
+
+TRANSPORTS_ENV = "FASTDDS_BUILTIN_TRANSPORTS"
+
+
+def bench_environment(env: dict) -> dict:
+    """``env`` with the bench's DDS defaults filled in where the caller has not set them: discovery on this
+    host only (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), the XML profile of dds_profile_path(), and Fast DDS's
+    UDPv4 transport only (``FASTDDS_BUILTIN_TRANSPORTS``, no shared memory): a node process ends without the DDS
+    teardown (bench_nodes.process_end), and one that ended while a Fast DDS thread held the interprocess mutex of
+    a shared-memory port left it locked for good; the next participant to open that port spun in
+    ``SharedMemGlobal::open_port_internal`` for ever (a recorder that never came up, seen in a fresh-clone run)."""
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env.setdefault(PROFILES_ENV, str(dds_profile_path()))
+    env.setdefault(TRANSPORTS_ENV, "UDPv4")
+    return env

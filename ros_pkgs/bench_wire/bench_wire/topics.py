@@ -17,6 +17,7 @@ ANALYSER_PLANT_CYCLE = "/analyser/plant_cycle"
 LOAD_RAMP = "/dyno/load_ramp"
 HOLD = "/dyno/hold"
 STOP = "/bench/stop"
+EMERGENCY_STOP = "/bench/emergency_stop"
 
 
 def cylinder_state(index: int) -> str:
@@ -24,3 +25,22 @@ def cylinder_state(index: int) -> str:
 
 
 CYLINDERS = tuple(cylinder_state(i) for i in range(1, 7))
+ACTIONS = (LOAD_RAMP,)
+ACTION_PARTS = ("send_goal", "cancel_goal", "get_result", "feedback", "status")
+
+
+def bench_names() -> list[str]:
+    """Every topic, service and action topic name of the bench: each absolute name defined in this module, the
+    cylinder topics, and an action's five topics and services (``bench up --namespace`` remaps them all; a remap
+    rule on an action's own name does not reach its parts in rcl)."""
+    names = [v for k, v in globals().items() if k.isupper() and isinstance(v, str) and v.startswith("/")
+             and v not in ACTIONS]
+    names += list(CYLINDERS)
+    names += [f"{action}/_action/{part}" for action in ACTIONS for part in ACTION_PARTS]
+    return names
+
+
+# the node of the bench that publishes each block topic (bench_bringup.graph agrees: test_graph_spec); a
+# publisher of another name on one of them is not the bench's own (bench_nodes.strays)
+BLOCK_PUBLISHER = {SHAFT: "dyno", BRAKE: "dyno", AIRPATH: "turbocharger", PUMP: "fuel_pump",
+                   **{cylinder_state(i): f"cylinder_{i}" for i in range(1, 7)}}
