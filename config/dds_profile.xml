@@ -1,20 +1,42 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Fast DDS timing of the bench graph (docs/interfaces.md, "DDS timing"). The launcher points
-     FASTRTPS_DEFAULT_PROFILES_FILE at this file for every node it starts (unless the variable is set already);
-     rmw_fastrtps starts from these default profiles and then applies the ROS QoS of each endpoint, so only
-     what ROS QoS does not set is decided here. -->
+<!-- Fast DDS settings of the bench graph (docs/interfaces.md, "DDS timing"). bench_wire.qos.bench_environment
+     points FASTRTPS_DEFAULT_PROFILES_FILE at this file for every process it starts (unless the variable is set)
+     and, for discovery on this host only (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, the default), hands the
+     transport to this file with ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT: rmw_fastrtps's LOCALHOST setting
+     replaces every transport of a profile with its own shared memory + UDPv4 pair. rmw_fastrtps starts from these
+     default profiles and then applies the ROS QoS of each endpoint, so only what ROS QoS does not set is here. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <!-- A participant (a node's process) is declared gone 8 s after its last announcement; it announces
          itself every second, so a busy machine has to starve its DDS thread for 8 s before a partner is
          lost, while a killed process is noticed within 8 s (Fast DDS default: 20 s lease, 3 s announce). -->
+    <!-- UDPv4 on the loopback interface only, no shared memory: a node process ends without the DDS teardown
+         (bench_nodes.process_end), and one that ended while a Fast DDS thread held the interprocess mutex of a
+         shared-memory port left it locked for good (docs/reliability.md). Up to 64 participants per domain
+         find each other by unicast on 127.0.0.1 (two benches in one domain are ~25), no multicast. -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>bench_udp_localhost</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+        <maxInitialPeersRange>64</maxInitialPeersRange>
+      </transport_descriptor>
+    </transport_descriptors>
     <participant profile_name="bench_participant" is_default_profile="true">
       <rtps>
+        <userTransports><transport_id>bench_udp_localhost</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
             <leaseDuration><sec>8</sec><nanosec>0</nanosec></leaseDuration>
             <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
           </discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
         </builtin>
       </rtps>
     </participant>

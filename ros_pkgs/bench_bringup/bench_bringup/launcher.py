@@ -147,6 +147,7 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
     The console (role console) is the caller's own node: only counted, not started. ``namespace``: see the
     module docstring (the recorder is given the namespaced topic names); ``overrides``: per-node parameters."""
     env = bench_environment(dict(os.environ))
+    remove_dead_segments()   # a port a dead process left locked hangs the next shared-memory participant on it
     log_dir = Path(log_dir or snapshot_path.parent)
     procs = {}
     logs = {}
@@ -234,7 +235,7 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
         for s, handler in previous.items():
             signal.signal(s, handler)
         note_failures()
-        remove_dead_segments()   # the nodes ended without the DDS teardown: their shared-memory files stay
+        remove_dead_segments()   # what this run's killed or shared-memory peers left
     out = {}
     for name, f in logs.items():
         f.seek(0)

@@ -27,17 +27,24 @@ def dds_profile_path():
     return CONFIG_DIR / "dds_profile.xml"
 
 
-TRANSPORTS_ENV = "FASTDDS_BUILTIN_TRANSPORTS"
+RANGE_ENV = "ROS_AUTOMATIC_DISCOVERY_RANGE"
 
 
 def bench_environment(env: dict) -> dict:
     """``env`` with the bench's DDS defaults filled in where the caller has not set them: discovery on this
-    host only (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), the XML profile of dds_profile_path(), and Fast DDS's
-    UDPv4 transport only (``FASTDDS_BUILTIN_TRANSPORTS``, no shared memory): a node process ends without the DDS
-    teardown (bench_nodes.process_end), and one that ended while a Fast DDS thread held the interprocess mutex of
-    a shared-memory port left it locked for good; the next participant to open that port spun in
-    ``SharedMemGlobal::open_port_internal`` for ever (a recorder that never came up, seen in a fresh-clone run)."""
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    env.setdefault(PROFILES_ENV, str(dds_profile_path()))
-    env.setdefault(TRANSPORTS_ENV, "UDPv4")
+    host only and the XML profile of dds_profile_path() (timing, and UDPv4 on 127.0.0.1 without shared memory).
+
+    rmw_fastrtps's ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST replaces a profile's transports with its own shared
+    memory + UDPv4 pair, so the bench's "this host only" is the profile's loopback transport under
+    SYSTEM_DEFAULT (rmw then leaves the participant to the profile). No shared memory because a node process
+    ends without the DDS teardown (bench_nodes.process_end): one that ended while a Fast DDS thread held the
+    interprocess mutex of a shared-memory port left it locked for good, and the next participant to open that
+    port spun in ``SharedMemGlobal::open_port_internal`` for ever (a recorder that never came up, seen in a
+    fresh-clone run). A caller's own profile file or another discovery range is kept as it is (Fast DDS
+    defaults then, shared memory included). Peers with the plain LOCALHOST setting (the ros2 CLI, the tests'
+    own process) talk to the bench over loopback UDP."""
+    if PROFILES_ENV not in env and env.get(RANGE_ENV, "LOCALHOST") in ("LOCALHOST", ""):
+        env[RANGE_ENV] = "SYSTEM_DEFAULT"
+        env[PROFILES_ENV] = str(dds_profile_path())
+    env.setdefault(RANGE_ENV, "LOCALHOST")
     return env

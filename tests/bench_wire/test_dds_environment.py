@@ -1,0 +1,48 @@
+"""The bench's DDS environment (bench_wire.qos.bench_environment) keeps its processes off Fast DDS shared memory:
+a process that ends without the DDS teardown can leave a shared-memory port's mutex locked, and the next
+participant on that port hangs for ever (docs/reliability.md). Checked on the files a real participant maps; the
+same probe under the plain LOCALHOST setting does map them (the probe can see what it looks for)."""
+import ast
+import os
+import subprocess
+import sys
+
+from bench_wire.qos import PROFILES_ENV, RANGE_ENV, bench_environment, dds_profile_path
+
+PROBE = """
+import rclpy
+from std_msgs.msg import String
+rclpy.init()
+node = rclpy.create_node("shm_probe")
+node.create_publisher(String, "/shm_probe", 10)
+print(sorted({line.split()[-1] for line in open("/proc/self/maps") if "/dev/shm/fastrtps" in line}))
+node.destroy_node()
+rclpy.shutdown()
+"""
+
+
+def _mapped_shm(env):
+    out = subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    return ast.literal_eval(out.stdout.strip().splitlines()[-1])   # the list the probe printed
+
+
+def _base_env():
+    env = {k: v for k, v in os.environ.items() if k not in (PROFILES_ENV, RANGE_ENV)}
+    env["ROS_DOMAIN_ID"] = os.environ.get("ROS_DOMAIN_ID", "0")
+    return env
+
+
+def test_the_default_is_this_host_through_the_profile_and_a_callers_choice_is_kept():
+    env = bench_environment({})
+    assert env == {RANGE_ENV: "SYSTEM_DEFAULT", PROFILES_ENV: str(dds_profile_path())}
+    assert bench_environment({RANGE_ENV: "LOCALHOST"}) == env
+    assert bench_environment({RANGE_ENV: "SUBNET"}) == {RANGE_ENV: "SUBNET"}
+    assert bench_environment({PROFILES_ENV: "/my.xml"}) == {PROFILES_ENV: "/my.xml", RANGE_ENV: "LOCALHOST"}
+    assert bench_environment(dict(env)) == env   # a child of a bench process keeps it
+
+
+def test_a_bench_process_maps_no_shared_memory_while_a_plain_localhost_one_does():
+    plain = dict(_base_env(), **{RANGE_ENV: "LOCALHOST"})
+    assert any("fastrtps_port" in f for f in _mapped_shm(plain))
+    assert _mapped_shm(bench_environment(_base_env())) == []
