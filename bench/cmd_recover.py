@@ -28,6 +28,13 @@ def run(args) -> int:
         report = recover(args.bag, keep_damaged=not args.no_keep_damaged)
     except (FileNotFoundError, NothingToRecover) as exc:
         raise ConfigError(str(exc)) from None
+    except OSError as exc:   # writing the recovered file (e.g. on the disk that filled up while recording)
+        import errno
+
+        name = errno.errorcode.get(exc.errno, "") if exc.errno else ""
+        cause = f"{exc.strerror} ({name})" if name else str(exc)
+        raise ConfigError(f"cannot write the recovered bag into {args.bag}: {cause}; the original is left as it is "
+                          "(free space and run it again)") from None
     state = "was complete" if report["complete"] else f"was damaged ({report['error'] or 'truncated'})"
     kept = ""
     if report["damaged_copy"]:

@@ -92,7 +92,11 @@ def run(args) -> int:
         print(f"bench up: node {name} exited with {failed[name]}; its log: {result.run_dir / (name + '.log')}",
               file=sys.stderr)
         print("  " + "\n  ".join(result.graph.stderr[name].strip().splitlines()[-5:]), file=sys.stderr)
-    if not args.no_record:
+    if not args.no_record and result.graph.returncodes.get("recorder", 0) != 0:
+        # the bag was not closed (e.g. the disk filled up: the recorder's error is above); no report from it
+        print(f"bench up: the bag {result.bag} is not complete (the recorder failed); `bench recover {result.bag}` "
+              "restores what was written before the failure", file=sys.stderr)
+    elif not args.no_record:
         report = print_report(result.bag)
         result.run_dir.mkdir(parents=True, exist_ok=True)
         (result.run_dir / "availability.json").write_text(json.dumps(

@@ -74,6 +74,7 @@ class BagWriter:
         self._schemas: dict[str, int] = {}
         self._lock = threading.Lock()
         self._pending = 0          # messages written since the last flush()
+        self.max_pending = 0       # the most messages ever held between two flushes (not yet on disk)
         self._irregular = False    # a flush closed a chunk before it was full
         self._unordered = False    # the calls were not in canonical order (see the module docstring)
         self._last_key: tuple = ()
@@ -130,11 +131,17 @@ class BagWriter:
             entry["start_ns"] = t if entry["start_ns"] is None else min(entry["start_ns"], t)
             entry["end_ns"] = t if entry["end_ns"] is None else max(entry["end_ns"], t)
             self._pending += 1
+            self.max_pending = max(self.max_pending, self._pending)
             self._maybe_flush_locked()
 
     @property
     def message_count(self) -> int:
         return sum(t["message_count"] for t in self.topics.values())
+
+    @property
+    def pending_messages(self) -> int:
+        """Messages accepted since the last flush: in memory, not yet written and fsynced (lost to a kill)."""
+        return self._pending
 
     # ---- durability --------------------------------------------------------------------------------
 
@@ -203,6 +210,18 @@ class BagWriter:
                     fsync_write(self.bag_dir / "metadata.yaml", fmt.metadata_yaml(report["info"]))
                 info = report["info"]
         return info
+
+    def abandon(self) -> None:
+        """Give up the file as it is on disk (after a failed write, e.g. ENOSPC): no summary, no metadata.yaml;
+        ``bench recover`` restores what was flushed. Never raises."""
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            try:
+                self._file.close()   # may flush buffered bytes; a partial record is what recover cuts off
+            except OSError:
+                pass
 
     def __enter__(self):
         return self
@@ -282,6 +301,9 @@ def rewrite(src: Path, bag_dir: Path, *, chunk_size: int = DEFAULT_CHUNK_SIZE, c
             compression = report["compression"] if compression is None else compression
             src = salvaged
         info = _write_canonical(src, tmp, bag_dir, chunk_size, compression, report)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     finally:
         if salvaged is not None and salvaged.exists():
             salvaged.unlink()

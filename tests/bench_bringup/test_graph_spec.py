@@ -27,8 +27,8 @@ def test_the_physics_follow_the_jacobi_schedule_of_docs_components():
 def test_subscriber_counts_are_derived_from_who_subscribes():
     nodes = graph.bench_graph(record=True)
     c = _counts(nodes)
-    # shaft: pump, turbocharger, 6 cylinders, analyser (plant balance), daq, recorder
-    assert c[topics.SHAFT] == 11
+    # shaft: pump, turbocharger, 6 cylinders, analyser (plant balance), daq, the recorder twice (+ its lag probe)
+    assert c[topics.SHAFT] == 12
     # air path: 6 cylinders, analyser, daq, recorder
     assert c[topics.AIRPATH] == 9
     # a cylinder's state: dyno, turbocharger, analyser, daq, recorder
@@ -50,7 +50,7 @@ def test_node_parameters_carry_the_gate_the_snapshot_and_the_run_length(tmp_path
     snap = tmp_path / "snapshot.pkl"
     dyno = launcher.node_parameters(by["dyno"], nodes, snap, 42)
     assert dyno["snapshot"] == str(snap) and dyno["stop_after_blocks"] == 42
-    assert dyno["expected_subscribers"] == [f"{topics.SHAFT}=11", f"{topics.BRAKE}=3", f"{topics.CLOCK}=10",
+    assert dyno["expected_subscribers"] == [f"{topics.SHAFT}=12", f"{topics.BRAKE}=3", f"{topics.CLOCK}=10",
                                            f"{topics.STATUS}=10", f"{topics.DIAGNOSTICS}=3"]
     daq = launcher.node_parameters(by["daq"], nodes, snap, 42)
     assert daq["snapshot"] == str(snap) and "stop_after_blocks" not in daq
@@ -78,7 +78,8 @@ def test_the_recorder_records_every_topic_once_and_the_observers_outputs():
     args = launcher.recorder_arguments(nodes, launcher.Recording(Path("/b"), {"a": 1, "b": 2}))
     assert args[:4] == ["--out", "/b", "--use-sim-time", "--topics"]
     assert args[args.index("--meta"):args.index("--block-topics")] == ["--meta", "a=1", "--meta", "b=2"]
-    assert set(args[args.index("--block-topics") + 1:]) == set(graph.PHYSICAL)   # strays never recorded
+    assert set(args[args.index("--block-topics") + 1:args.index("--lag-topic")]) == set(graph.PHYSICAL)   # strays
+    assert args[args.index("--lag-topic") + 1:] == ["/recorder/lag"]   # never recorded (not in --topics)
     assert graph.recorded_topics(graph.bench_graph(record=False)) == []
 
 
@@ -109,6 +110,7 @@ def test_a_namespace_moves_every_node_and_bench_name_and_the_recorded_topics():
     rec = launcher.recorder_arguments(nodes, launcher.Recording(Path("/b"), {}), "bench_b")
     topics_given = rec[rec.index("--topics") + 1:rec.index("--block-topics")]
     assert topics_given and all(t.startswith("/bench_b/") for t in topics_given)
+    assert rec[rec.index("--lag-topic") + 1] == "/bench_b/recorder/lag"
 
 
 def test_start_timeouts_name_the_expected_subscriber_nodes(tmp_path):

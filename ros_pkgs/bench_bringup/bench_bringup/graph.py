@@ -79,14 +79,17 @@ PROFILES = ("full", "lab")
 
 def recorder_node(observers: list[NodeSpec], profile: str = "full") -> NodeSpec:
     """The recorder. Profile ``full``: every physical topic, /clock, the status, diagnostics and whatever the
-    observers publish; ``lab``: LAB_TOPICS only. It subscribes to /clock once more for its sim-time clock."""
+    observers publish; ``lab``: LAB_TOPICS only. It subscribes to /clock once more for its sim-time clock, and to
+    /shaft/state once more when it records it: its lag probe (bench_nodes.recorder_lag), which the dyno's start
+    gate must count too."""
     if profile not in PROFILES:
         raise ValueError(f"profile = {profile!r}: must be one of {', '.join(PROFILES)}")
     recorded = (*PHYSICAL, topics.CLOCK, topics.STATUS, topics.DIAGNOSTICS, *(t for o in observers for t in o.publishes))
     recorded = tuple(dict.fromkeys(recorded))   # each once (the daq publishes /diagnostics too)
     if profile == "lab":
         recorded = tuple(t for t in recorded if t in LAB_TOPICS)
-    return NodeSpec("recorder", "recorder", "recorder", subscribes=(*recorded, topics.CLOCK))
+    probe = (topics.SHAFT,) if topics.SHAFT in recorded else ()
+    return NodeSpec("recorder", "recorder", "recorder", subscribes=(*recorded, topics.CLOCK, *probe))
 
 
 def live_view_node(port: int, flatten: bool = True) -> NodeSpec:

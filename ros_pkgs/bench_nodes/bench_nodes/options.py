@@ -32,6 +32,11 @@ def add_record_arguments(p) -> None:
                    help="block topics (BlockHeader first, one message per block, from block 0): a message that is "
                         "not the next block of its topic is a stray, dropped and reported on /diagnostics, never "
                         "recorded (bench_nodes.strays)")
+    p.add_argument("--lag-topic", default="/recorder/lag", metavar="TOPIC",
+                   help="where the recorder publishes its lag every --lag-period s (diagnostic_msgs/DiagnosticArray; "
+                        "never recorded; default /recorder/lag)")
+    p.add_argument("--lag-period", type=float, default=1.0, metavar="S", help="period of the lag reports (wall "
+                   "clock, default 1 s)")
     p.add_argument("--executor", choices=["events", "single"], default="events", help=argparse.SUPPRESS)
     p.add_argument("--ros-args", nargs=argparse.REMAINDER, default=None, help="ROS arguments (last)")
 
@@ -43,6 +48,8 @@ def check_record_options(args) -> None:
         raise ConfigError(f"--meta {bad[0]!r}: expected KEY=VALUE")
     if args.flush_period <= 0:
         raise ConfigError(f"--flush-period = {args.flush_period}: must be > 0")
+    if getattr(args, "lag_period", 1.0) <= 0:
+        raise ConfigError(f"--lag-period = {args.lag_period}: must be > 0")
     out = Path(args.out)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise ConfigError(f"--out {out}: exists (a bag is never overwritten)")
