@@ -21,7 +21,7 @@ endif
 AMENT_SOURCES := $(wildcard ros_pkgs/*/package.xml) $(wildcard ros_pkgs/*/*/executables.py) \
                  $(LAUNCH_LIST) scripts/register_ament.py
 
-.PHONY: setup demo test bench env mutation clean
+.PHONY: setup demo test bench env mutation soak-rss clean
 
 setup: $(MSGS_STAMP) $(AMENT_STAMP)
 
@@ -62,6 +62,12 @@ test: setup
 
 bench: setup
 	$(PY) benchmarks/run_all.py
+
+# a long graph run (bench up --cycles SOAK_CYCLES, default 2000): every node's RSS after warm-up and at the end
+# (growth < 5 %) and the recorder's lag over the run (docs/reliability.md); not in CI; long
+SOAK_CYCLES ?= 2000
+soak-rss: setup
+	$(PY) scripts/soak_rss.py --cycles $(SOAK_CYCLES)
 
 # mutation testing of the core physics and second-law modules (cosmic-ray, one worker; not in CI; long:
 # see docs/testing.md). Results in build/mutation/<module>.report.txt; a second run resumes where it stopped.

@@ -57,6 +57,20 @@ def _checked_limits(path):
     return Path(path)
 
 
+def _disk_full(bag: Path) -> str:
+    """', the disk of BAG is full (...)' when its file system has (next to) no space left: the recorder's own
+    error line (ENOSPC) is then lost with its log, which lives on the same disk (BAG_run/)."""
+    import os
+
+    try:
+        st = os.statvfs(bag)
+    except OSError:
+        return ""
+    free = st.f_bavail * st.f_frsize
+    return (f", the disk of {bag} is full (No space left on device, ENOSPC: {free} bytes free; the node logs in "
+            f"{bag.name}_run/ could not be written either)") if free < (1 << 20) else ""
+
+
 def run(args) -> int:
     from bench_bringup.bench_up import UpOptions, bench_up
     from bench_bringup.report import print_report
@@ -93,9 +107,9 @@ def run(args) -> int:
               file=sys.stderr)
         print("  " + "\n  ".join(result.graph.stderr[name].strip().splitlines()[-5:]), file=sys.stderr)
     if not args.no_record and result.graph.returncodes.get("recorder", 0) != 0:
-        # the bag was not closed (e.g. the disk filled up: the recorder's error is above); no report from it
-        print(f"bench up: the bag {result.bag} is not complete (the recorder failed); `bench recover {result.bag}` "
-              "restores what was written before the failure", file=sys.stderr)
+        # the bag was not closed; no report from it
+        print(f"bench up: the bag {result.bag} is not complete: the recorder failed{_disk_full(result.bag)}; "
+              f"`bench recover {result.bag}` restores what was written before the failure", file=sys.stderr)
     elif not args.no_record:
         report = print_report(result.bag)
         result.run_dir.mkdir(parents=True, exist_ok=True)
