@@ -207,6 +207,11 @@ class Recorder(Node):
         status = DiagnosticStatus(level=DiagnosticStatus.OK, name=f"{self.get_name()}: lag",
                                   message=f"{report.lag_blocks} blocks ({report.lag_sim_s:.3f} s sim) behind block "
                                           f"{report.newest_block}, {report.unwritten} messages unwritten")
+        if report.lag_blocks >= self.depth // 2:
+            # the readers are keep-last `depth`: a topic more than `depth` samples behind loses its oldest unread
+            # samples in DDS (Fast DDS replaces them), and the stray filter then drops every later block
+            status.level = DiagnosticStatus.WARN
+            status.message += f"; near the readers' depth {self.depth}, beyond which DDS drops unread samples"
         if self.write_error is not None:
             status.level = DiagnosticStatus.ERROR
             status.message = f"recording stopped: {self.write_error}"
