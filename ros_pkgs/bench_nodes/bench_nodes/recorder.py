@@ -61,10 +61,6 @@ LAG_TOPIC = "/recorder/lag"
 EXIT_WRITE_FAILED = 1
 
 
-class WriteFailed(Exception):
-    """Writing the bag failed (an OSError such as ENOSPC); the recording ended at that point."""
-
-
 def write_error_text(bag, exc: OSError) -> str:
     """One line naming the bag and the cause, e.g. '... No space left on device (ENOSPC) ...'."""
     name = errno.errorcode.get(exc.errno, "") if exc.errno else ""
