@@ -6,8 +6,10 @@
   ``ros2 bag record`` does).  Without a topic list every non-hidden topic is recorded (``--exclude``
   regexes drop some); a topic whose type is not installed locally is skipped.
 * Subscription QoS (rosbag2's rule): reliable if every publisher offers reliable, else best effort;
-  transient-local if every publisher offers it, else volatile; keep-last ``depth`` (1000, as deep as
-  the lock-step topics, so a burst is not dropped).
+  transient-local if every publisher offers it, else volatile; keep-last ``depth`` (1000), but keep-all on
+  the reliable ``block_topics``: Fast DDS replaces the oldest unread sample of a full keep-last reader, so a
+  recorder that fell ``depth`` blocks behind would lose blocks; keep-all pushes back on the writers instead
+  (their keep-all history fills, and the graph waits for the recorder like for any lock-step reader).
 * Offered QoS: each distinct profile once, sorted (rosbag2 lists one per publisher; how many
   publishers were discovered by the time of subscription must not show in the bag).
 * Messages are never deserialized (``raw=True``): the stored bytes are those received from DDS.
@@ -77,11 +79,14 @@ def qos_to_dict(q) -> dict:
                         q.avoid_ros_namespace_conventions)
 
 
-def subscription_qos(offered: list, depth: int) -> QoSProfile:
-    """rosbag2's adaptation of the request to the publishers' offers (see the module docstring)."""
+def subscription_qos(offered: list, depth: int, keep_all: bool = False) -> QoSProfile:
+    """rosbag2's adaptation of the request to the publishers' offers (see the module docstring); ``keep_all``
+    (the block topics) makes a reliable reader keep-all, so that a recorder far behind pushes back on the graph
+    instead of losing its oldest unread samples."""
     reliable = bool(offered) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
     latched = bool(offered) and all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+    history = HistoryPolicy.KEEP_ALL if keep_all and reliable else HistoryPolicy.KEEP_LAST
+    return QoSProfile(history=history, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
@@ -204,10 +209,11 @@ class Recorder(Node):
                                   message=f"{report.lag_blocks} blocks ({report.lag_sim_s:.3f} s sim) behind block "
                                           f"{report.newest_block}, {report.unwritten} messages unwritten")
         if report.lag_blocks >= self.depth // 2:
-            # the readers are keep-last `depth`: a topic more than `depth` samples behind loses its oldest unread
-            # samples in DDS (Fast DDS replaces them), and the stray filter then drops every later block
+            # the block topics' readers are keep-all (the graph waits for the recorder); the other topics' are
+            # keep-last `depth`, and one more than `depth` samples behind loses its oldest unread ones in DDS
             status.level = DiagnosticStatus.WARN
-            status.message += f"; near the readers' depth {self.depth}, beyond which DDS drops unread samples"
+            status.message += (f"; half the keep-last depth {self.depth} of the other topics: the recorder holds "
+                               f"the graph back")
         if self.write_error is not None:
             status.level = DiagnosticStatus.ERROR
             status.message = f"recording stopped: {self.write_error}"
@@ -263,8 +269,8 @@ class Recorder(Node):
                 self.strays.watch(topic)
             stamped = self.sim_time and bag_order.is_stamped(type_name)
             callback = lambda data, t=topic, s=stamped: self._on_message(t, data, s)   # noqa: E731
-            self._subs[topic] = self.create_subscription(cls, topic, callback, subscription_qos(offered, self.depth),
-                                                         raw=True)
+            qos = subscription_qos(offered, self.depth, keep_all=topic in self.block_topics)
+            self._subs[topic] = self.create_subscription(cls, topic, callback, qos, raw=True)
             self.readers[self._subs[topic]] = callback
             if self._probe is None and topic in self.block_topics:
                 self._make_probe()
