@@ -15,7 +15,7 @@ WORK=${MUTATION_DIR:-$ROOT/build/mutation}
 # module | tests (pytest arguments, relative to the repository root)
 MODULES=(
   "sim_core/fuel_system/governor.py|tests/sim_core/fuel_system/test_governor.py"
-  "sim_core/drivetrain/dyno.py|tests/sim_core/drivetrain/test_dyno.py tests/sim_core/drivetrain/test_pump_dyno_loop.py"
+  "sim_core/drivetrain/dyno.py|tests/sim_core/drivetrain/test_dyno.py tests/sim_core/drivetrain/test_brake_fill.py tests/sim_core/drivetrain/test_pump_dyno_loop.py"
   "sim_core/cylinder/friction.py|tests/sim_core/cylinder/test_friction.py -k 'not rated'"
   "sim_core/cylinder/heat_transfer.py|tests/sim_core/cylinder/test_heat_transfer.py"
   "sim_core/cylinder/flow.py|tests/sim_core/cylinder/test_flow.py"
