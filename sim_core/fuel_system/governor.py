@@ -132,7 +132,8 @@ class Governor:
         den = p.c3_mm_s2_per_rad2 + p.c4_per_rad2 * rack_mm
         w2 = num / den
         if w2 <= 0.0:
-            raise ValueError(f"no positive speed holds rack {rack_mm} mm at lever {self.lever}")
+            raise ValueError(f"no positive speed holds rack {rack_mm} mm at lever "
+                             f"{self.lever if lever is None else lever}")
         return math.sqrt(w2)
 
     def droop(self, lever: float | None = None) -> float:

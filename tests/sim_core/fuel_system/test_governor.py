@@ -126,7 +126,34 @@ def test_bad_speed_and_unreachable_point_are_named():
 
 def test_config_refuses_a_lever_range_upside_down():
     from component_params import read_yaml_section
+
     from sim_core.config import ConfigError, from_dict
     data = dict(read_yaml_section("governor"), c5_min_mm_s2=65000.0, c5_max_mm_s2=10000.0)
     with pytest.raises(ConfigError, match="c5_max_mm_s2 = 10000.0: must be > c5_min_mm_s2"):
         from_dict(GovernorParams, data, "governor")
+
+
+def test_config_refuses_a_no_load_rack_outside_the_stops():
+    """The no-load rack (droop's end point) must lie strictly between the idle and the full-load stop."""
+    from component_params import read_yaml_section
+
+    from sim_core.config import ConfigError, from_dict
+    base = read_yaml_section("governor")
+    for bad in (base["idle_stop_mm"] - 0.5, base["idle_stop_mm"], base["full_load_stop_mm"] + 0.5):
+        with pytest.raises(ConfigError, match="need idle_stop_mm < no_load_rack_mm < full_load_stop_mm"):
+            from_dict(GovernorParams, dict(base, no_load_rack_mm=bad), "governor")
+
+
+def test_equilibrium_speed_ends_at_the_zero_speed_rack():
+    """Eq. 6's steady state w^2 = -(c2 z + c5) / (c3 + c4 z) is positive only below z0 = -c5 / c2, the rack the
+    spring and preload alone hold at rest: just below z0 the governor holds the rack at a low speed (and
+    equilibrium_rack of that speed gives it back), at and above z0 no speed does, and the error names the rack
+    and the lever asked about."""
+    gov = Governor(GP, lever=0.5)
+    z0 = -GP.c5_min_mm_s2 / GP.c2_per_s2                      # lever 0
+    w = gov.equilibrium_speed(0.99 * z0, lever=0.0)
+    assert 0.0 < w < 100 * RPM
+    assert gov.equilibrium_rack(w, lever=0.0) == pytest.approx(0.99 * z0, rel=1e-12)
+    for z in (z0, 1.01 * z0):
+        with pytest.raises(ValueError, match=rf"no positive speed holds rack {z} mm at lever 0\.0$"):
+            gov.equilibrium_speed(z, lever=0.0)
