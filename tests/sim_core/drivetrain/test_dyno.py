@@ -74,19 +74,21 @@ def test_speed_hold_mode():
     assert out["speed_rad_s"][-1] > 1180 * RPM
 
 
-def test_lever_ramp_evaluated_at_each_degree_time():
-    """With an instantaneous fill (no lag, no dead time) k_L follows the lever through the static map."""
+@pytest.mark.parametrize("lever0, target", [(0.2, 0.8), (0.8, 0.2)], ids=["load", "unload"])
+def test_lever_ramp_evaluated_at_each_degree_time(lever0, target):
+    """With an instantaneous fill (no lag, no dead time) k_L follows the lever through the static map; a ramp
+    down (unloading) is as linear in time as a ramp up."""
     d = Dyno(dataclasses.replace(DP, fill_time_constant_s=0.0, drain_time_constant_s=0.0, fill_dead_time_s=0.0),
-             1180 * RPM, lever=0.2)
+             1180 * RPM, lever=lever0)
     d.hold_speed(1180 * RPM)
-    d.set_lever_ramp(LeverRamp(start_time_s=0.01, duration_s=0.2, target=0.8))
+    d.set_lever_ramp(LeverRamp(start_time_s=0.01, duration_s=0.2, target=target))
     out = run(d, 0.0, 0.0, 3600, K=36)
     t_start = np.concatenate([[0.0], out["time_s"][:-1]])          # lever held over a degree from its start
-    expect = 0.2 + 0.6 * np.clip((t_start - 0.01) / 0.2, 0.0, 1.0)
+    expect = lever0 + (target - lever0) * np.clip((t_start - 0.01) / 0.2, 0.0, 1.0)
     assert np.allclose(out["brake_lever"], expect, rtol=0, atol=1e-14)
-    assert out["brake_lever"][0] == 0.2 and out["brake_lever"][-1] == 0.8
+    assert out["brake_lever"][0] == lever0 and out["brake_lever"][-1] == target
     # k over a degree is k(F) with F at the degree's start = the lever command of the degree before
-    fill_start = np.concatenate([[0.2], expect[:-1]])
+    fill_start = np.concatenate([[lever0], expect[:-1]])
     assert np.allclose(out["load_coefficient_nm_s2"], np.interp(fill_start, DP.fill_points,
                                                                 DP.load_coefficient_points_nm_s2), rtol=0, atol=1e-15)
     assert np.allclose(out["brake_fill"], expect, rtol=0, atol=1e-14)
@@ -157,6 +159,33 @@ def test_stall_names_the_degree_the_energy_balance_gives():
     assert 44.0 < theta_star < 45.0
     with pytest.raises(StallError, match=r"at engine angle 145 deg \(speed [0-9.]+ rad/s, net torque -1000\.0 N m\)"):
         d.advance(BlockWindow(0, 100, 90), np.zeros(90), np.full(90, 1000.0))
+
+
+def test_a_coasting_shaft_runs_down_to_any_positive_speed():
+    """Net torque -1000 N m and no water: w^2 falls by 2 |T| dtheta / J per degree exactly, so from
+    w0^2 = 0.25 + 45 * 2 |T| dtheta / J the shaft is at 0.5 rad/s after 45 degrees, still turning; the 46th
+    degree would need more energy than is left and is the one that stalls."""
+    drop = 2 * 1000.0 * DTH / DP.inertia_kg_m2
+    d = Dyno(DP, math.sqrt(0.25 + 45 * drop), lever=0.0)
+    o = d.advance(BlockWindow(0, 0, 45), np.zeros(45), np.full(45, 1000.0))
+    assert np.allclose(o.speed_rad_s ** 2, 0.25 + drop * np.arange(44, -1, -1), rtol=0, atol=1e-11)
+    assert d.speed == pytest.approx(0.5, rel=1e-10)
+    with pytest.raises(StallError, match="at engine angle 46 deg"):
+        d.advance(BlockWindow(1, 45, 1), np.zeros(1), np.full(1, 1000.0))
+
+
+def test_lever_ramps_reach_both_ends_of_the_lever_range():
+    """A ramp may end at a full (1) or an empty (0) brake: with an instantaneous fill the held shaft then
+    absorbs the table's full-fill k_L w^2, and nothing once drained."""
+    d = Dyno(dataclasses.replace(DP, fill_time_constant_s=0.0, drain_time_constant_s=0.0, fill_dead_time_s=0.0),
+             1180 * RPM, lever=0.5)
+    w = 1180 * RPM
+    d.hold_speed(w)
+    for i, (target, k_end) in enumerate(((1.0, DP.load_coefficient_points_nm_s2[-1]), (0.0, 0.0))):
+        d.set_lever_ramp(LeverRamp(d.time, 0.05, target))
+        o = d.advance(BlockWindow(i, 720 * i, 720), np.zeros(720), np.zeros(720))   # 0.1 s: past the ramp's end
+        assert o.brake_lever[-1] == target and o.brake_fill[-1] == target
+        assert o.load_torque_nm[-1] == pytest.approx(k_end * w * w, rel=1e-12, abs=0.0)
 
 
 def test_lever_at_inside_a_ramp_and_the_initial_output():
