@@ -12,8 +12,9 @@ def test_choked_flux_textbook():
     # gamma = 1.4: Psi* = sqrt(1.4) (2/2.4)^3 = 0.68473 (critical pressure ratio 0.5283)
     assert nozzle_flux(0.3, 1.4) == pytest.approx(0.68473, rel=1e-4)
     assert nozzle_flux(0.5283, 1.4) == pytest.approx(0.68473, rel=1e-4)
-    # below the critical ratio the flux is constant
+    # below the critical ratio the flux is constant, down to discharge into vacuum (pr = 0)
     assert nozzle_flux(0.1, 1.4) == nozzle_flux(0.4, 1.4)
+    assert nozzle_flux(0.0, 1.4) == nozzle_flux(0.4, 1.4)
 
 
 def test_subsonic_flux_hand_value():
@@ -57,3 +58,20 @@ def test_linear_region_is_continuous_and_monotone():
         assert m >= last
         last = m
     assert linear_conductance(a, pu, tu, R_AIR, 1.4, eps) == pytest.approx(iso / (eps * pu))
+
+
+def test_config_bounds_of_the_throat_section():
+    """config/engine.yaml's throat section loads, and the bounds are those documented in the dataclass:
+    0 < C_D <= 1, 0 <= exchange_per_deg <= 0.2; a value outside is refused naming the field."""
+    from component_params import read_yaml_section
+
+    from sim_core.config import ConfigError, from_dict
+    from sim_core.cylinder.flow import ThroatParams
+    base = read_yaml_section("throat")
+    assert from_dict(ThroatParams, base, "throat").exchange_per_deg == 0.03
+    edge = from_dict(ThroatParams, dict(base, discharge_coefficient=1.0, exchange_per_deg=0.2), "throat")
+    assert (edge.discharge_coefficient, edge.exchange_per_deg) == (1.0, 0.2)
+    for key, value in (("discharge_coefficient", 0.0), ("discharge_coefficient", 1.01),
+                       ("exchange_per_deg", -0.01), ("exchange_per_deg", 0.21)):
+        with pytest.raises(ConfigError, match=rf"throat\.{key} = {value!r}"):
+            from_dict(ThroatParams, dict(base, **{key: value}), "throat")
