@@ -142,6 +142,8 @@ def test_config_refuses_a_no_load_rack_outside_the_stops():
     for bad in (base["idle_stop_mm"] - 0.5, base["idle_stop_mm"], base["full_load_stop_mm"] + 0.5):
         with pytest.raises(ConfigError, match="need idle_stop_mm < no_load_rack_mm < full_load_stop_mm"):
             from_dict(GovernorParams, dict(base, no_load_rack_mm=bad), "governor")
+    # any no-load rack above an idle stop at 0 is a valid set-up, however small
+    assert from_dict(GovernorParams, dict(base, idle_stop_mm=0.0, no_load_rack_mm=0.5), "governor").no_load_rack_mm == 0.5
 
 
 def test_equilibrium_speed_ends_at_the_zero_speed_rack():
@@ -151,9 +153,12 @@ def test_equilibrium_speed_ends_at_the_zero_speed_rack():
     and the lever asked about."""
     gov = Governor(GP, lever=0.5)
     z0 = -GP.c5_min_mm_s2 / GP.c2_per_s2                      # lever 0
-    w = gov.equilibrium_speed(0.99 * z0, lever=0.0)
-    assert 0.0 < w < 100 * RPM
-    assert gov.equilibrium_rack(w, lever=0.0) == pytest.approx(0.99 * z0, rel=1e-12)
+    for z in (0.99 * z0, 0.9999 * z0):                       # the steady speed falls continuously to 0 at z0
+        w = gov.equilibrium_speed(z, lever=0.0)
+        closed = -(GP.c2_per_s2 * z + GP.c5_min_mm_s2) / (GP.c3_mm_s2_per_rad2 + GP.c4_per_rad2 * z)
+        assert w == pytest.approx(math.sqrt(closed), rel=1e-12) and 0.0 < w < 100 * RPM
+        assert gov.equilibrium_rack(w, lever=0.0) == pytest.approx(z, rel=1e-9)
+    assert w < 1.0                                            # 0.45 rad/s a ten-thousandth below z0
     for z in (z0, 1.01 * z0):
         with pytest.raises(ValueError, match=rf"no positive speed holds rack {z} mm at lever 0\.0$"):
             gov.equilibrium_speed(z, lever=0.0)
