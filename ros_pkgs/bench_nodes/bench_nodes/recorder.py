@@ -256,14 +256,9 @@ class Recorder(Node):
                 definition = fmt.full_definition(type_name)
             except (FileNotFoundError, ValueError):
                 definition = ""  # rosbag2 leaves it empty too when the .msg files are missing
+            self._guarded(self.writer.add_topic, topic, type_name,
+                          distinct_profiles([qos_to_dict(q) for q in offered]), type_hash, definition)
             if self.write_error is not None:
-                return
-            try:
-                self.writer.add_topic(topic, type_name, distinct_profiles([qos_to_dict(q) for q in offered]),
-                                      type_hash, definition)
-            except OSError as exc:
-                self.write_error = exc
-                self._stop.set()
                 return
             if self.strays is not None and topic in self.block_topics:
                 self.strays.watch(topic)
