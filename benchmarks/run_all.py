@@ -2,7 +2,8 @@
 
     .venv/bin/python benchmarks/run_all.py [--cycles N]
 
-Rows: the in-process plant at 1500 rpm (K = 720 and 10, x real time), the physics graph at 1180 rpm (K = 10,
+Rows: the in-process plant at 1500 rpm (K = 720 and 10, x real time), the analyser's per-block work
+(K = 10, x real time), the physics graph at 1180 rpm (K = 10,
 9 processes + recorder), the demo graph (`bench up` of the load ramp: all 12 nodes) with its bag size per
 simulated second (full and lab recording profiles), and its replay at --rate 0 into a recorder (bench_replay). Each row names its target and whether this run met it. Prints figures; asserts nothing.
 """
@@ -29,6 +30,16 @@ def plant_rows(cycles: int) -> list[tuple]:
         rows.append((f"in-process plant, 1500 rpm, K = {k}: x real time ({ms:.1f} ms/cycle)", ratio, f">= {target:g}",
                      ratio >= target))
     return rows
+
+
+def analyser_rows(cycles: int) -> list[tuple]:
+    """The analyser's per-block work at K = 10 (bench_analyser, in process, no ROS): to keep up with a
+    real-time graph it must be at least real time itself."""
+    import bench_analyser
+
+    ms = sum(bench_analyser.measure(10, cycles).values())
+    ratio = 120.0 / bench_analyser.SPEED_RPM * 1e3 / (ms * 72)
+    return [(f"analyser work, 1180 rpm, K = 10: x real time ({ms:.2f} ms/block)", ratio, ">= 1", ratio >= 1.0)]
 
 
 def graph_rows(cycles: int, tmp: Path) -> list[tuple]:
@@ -84,7 +95,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cycles", type=int, default=6, help="engine cycles per measurement")
     args = ap.parse_args()
-    rows = plant_rows(args.cycles)
+    rows = plant_rows(args.cycles) + analyser_rows(args.cycles)
     with tempfile.TemporaryDirectory() as tmp:
         rows += graph_rows(args.cycles, Path(tmp))
         rows += demo_rows(args.cycles, Path(tmp))

@@ -209,7 +209,7 @@ class AvailabilityAnalyser:
             raise ValueError(f"cylinder {self.cylinder}: block starts at phi = {first:g} but the last degree fed "
                              f"ended at phi = {last:g} (blocks must be contiguous, 1 deg apart)")
         rates = cylinder_terms(self._prev, block, self.dead, self.a_fch)
-        self._prev = _take(block, slice(-1, None))
+        self._prev = block               # its last sample is the next block's start state
         return rates, self._collect(rates)
 
     def _collect(self, rates: CylinderTerms) -> list[CycleResult]:
@@ -223,7 +223,7 @@ class AvailabilityAnalyser:
                 done.append(CycleResult(cyc.cylinder, int(cyc.cycle[0]), cyc, cycle_summary(cyc, self.a_fch)))
             self._parts, self._cycle_start_ok, start = [], True, e + 1
         if start < len(rates):
-            self._parts.append(rates.slice(slice(start, None)))
+            self._parts.append(rates if start == 0 else rates.slice(slice(start, None)))
         return done
 
 

@@ -270,56 +270,107 @@ class CylinderTerms:
         return out
 
 
-@dataclass
-class ChamberStates:
-    """States of one chamber at n+1 samples (the degree start plus the n degree ends)."""
-
-    t: np.ndarray
-    p: np.ndarray
-    v: np.ndarray
-    m: np.ndarray  # (n+1, 4)
+_CHAMBER_ROWS = tuple(f.name for f in fields(ChamberTerms))
+"""Row order of ``_chamber_kernel``'s output: the fields of ChamberTerms."""
+_STOICH = np.ascontiguousarray(thermo.FUEL_STOICH_KG_PER_KG, dtype=np.float64)
+_FUEL_S, _FUEL_H, _LHV = thermo.FUEL_S_J_PER_KG_K, thermo.FUEL_H_J_PER_KG, thermo.LHV_J_PER_KG
 
 
-def _chamber(states: ChamberStates, work_j, heat_j, heat_over_t, fuel_kg, flows, dead: DeadState,
-             a_fch: float) -> ChamberTerms:
-    """Per-degree terms of one chamber.  ``flows`` = list of (dm, H, S, B, G0) signed *into* the chamber."""
-    t0, p0 = dead.t0_k, dead.p0_pa
-    u, s, g0 = state_functions(states.t, states.p, states.m, dead)
-    a = u + p0 * states.v - t0 * s - g0
-    d_a, d_u, d_s, d_g0, d_v = (np.diff(x) for x in (a, u, s, g0, states.v))
-    n = d_a.shape[0]
+@njit(cache=True)
+def _chamber_kernel(t, p, v, m, work, heat, heat_over_t, fuel, f_dm, f_h, f_s, f_b, f_g0, t0, p0, a_fch, out):
+    """Every ChamberTerms array of one chamber into the rows of ``out`` (len(_CHAMBER_ROWS), n) in one pass.
 
-    w = np.zeros(n) if work_j is None else work_j   # the prechamber is rigid and does no work (Eq. 7b)
-    a_w = -(w - p0 * d_v)
-    a_l = -(heat_j - t0 * heat_over_t)
-    a_f = a_fch * fuel_kg
-    b_in = sum((f[3] for f in flows), np.zeros(n))
-    irr = a_w + a_l + a_f + b_in - d_a
+    States at n+1 samples (t, p, v, m (n+1, 4)); per-degree inputs of length n (``work`` empty: a rigid
+    chamber, no work); the chamber's flows stacked (nf, n[, 4]), signed into the chamber.  The arithmetic,
+    term by term and in the same order of the sums, is the one stated in the module docstring (Eqs. 7-20).
+    """
+    n = heat.shape[0]
+    nf = f_h.shape[0]
+    u, s, g0 = _state_functions(t, p, m, t0, p0)
+    mu = np.empty(4)
+    mid = np.empty(4)
+    g_ref = a_fch - FUEL_G_J_PER_KG
+    for k in range(n):
+        a_start = u[k] + p0 * v[k] - t0 * s[k] - g0[k]
+        a_end = u[k + 1] + p0 * v[k + 1] - t0 * s[k + 1] - g0[k + 1]
+        d_a = a_end - a_start
+        d_u = u[k + 1] - u[k]
+        d_s = s[k + 1] - s[k]
+        d_g0 = g0[k + 1] - g0[k]
+        d_v = v[k + 1] - v[k]
+        w = work[k] if work.shape[0] > 0 else 0.0
+        a_w = -(w - p0 * d_v)
+        a_l = -(heat[k] - t0 * heat_over_t[k])
+        a_f = a_fch * fuel[k]
+        b_in = 0.0
+        s_in = 0.0
+        h_in = 0.0
+        g0_in = 0.0
+        for j in range(nf):
+            b_in += f_b[j, k]
+            s_in += f_s[j, k]
+            h_in += f_h[j, k]
+            g0_in += f_g0[j, k]
+        irr = a_w + a_l + a_f + b_in - d_a
+        s_gen = d_s - s_in + heat_over_t[k] - _FUEL_S * fuel[k]
+        irr_s = t0 * s_gen
+        d_total = fuel[k] * g_ref + d_g0 - g0_in
+        for i in range(4):
+            mid[i] = 0.5 * (m[k + 1, i] + m[k, i])
+        _mu0_into(mid, t0, p0, mu)
+        stoich = 0.0
+        for i in range(4):
+            stoich += mu[i] * _STOICH[i]
+        ref_comb = fuel[k] * (g_ref + stoich)
+        ref_mix = 0.0
+        for j in range(nf):
+            carried = 0.0
+            for i in range(4):
+                carried += f_dm[j, k, i] * mu[i]
+            ref_mix += carried - f_g0[j, k]
+        t_mid = 0.5 * (t[k + 1] + t[k])
+        out[0, k] = d_a                                   # control_volume
+        out[1, k] = a_w                                   # work
+        out[2, k] = a_l                                   # heat
+        out[3, k] = a_f                                   # fuel
+        out[4, k] = b_in                                  # flows
+        out[5, k] = irr                                   # irreversibility
+        out[6, k] = s_gen                                 # entropy_generation_j_per_k
+        out[7, k] = irr_s                                 # irreversibility_entropy
+        out[8, k] = ref_comb                              # reference_combustion
+        out[9, k] = ref_mix                               # reference_mixing
+        out[10, k] = d_total - ref_comb - ref_mix         # reference_remainder
+        out[11, k] = -w - heat[k] + h_in + _FUEL_H * fuel[k] - d_u   # energy_residual
+        out[12, k] = irr - irr_s - d_total                # mismatch
+        out[13, k] = fuel[k] * (a_fch - _LHV * (1.0 - t0 / t_mid))   # combustion_estimate
+        out[14, k] = heat[k]                              # heat_j
+        out[15, k] = fuel[k]                              # fuel_burned_kg
+        out[16, k] = a_end                                # availability_j
 
-    s_in = sum((f[2] for f in flows), np.zeros(n))
-    h_in = sum((f[1] for f in flows), np.zeros(n))
-    s_gen = d_s - s_in + heat_over_t - thermo.FUEL_S_J_PER_KG_K * fuel_kg
-    irr_s = t0 * s_gen
 
-    energy_residual = -w - heat_j + h_in + thermo.FUEL_H_J_PER_KG * fuel_kg - d_u
-    g0_in = sum((f[4] for f in flows), np.zeros(n))
-    d_total = fuel_kg * (a_fch - FUEL_G_J_PER_KG) + d_g0 - g0_in
+_FLOW_SIGN_MAIN = np.array([1.0, -1.0, 1.0])
+"""Record flows (intake, exhaust, throat) signed into the main chamber: intake in, exhaust out, throat in."""
 
-    mu_mid = dead_chemical_potentials(0.5 * (states.m[1:] + states.m[:-1]), dead)
-    ref_comb = fuel_kg * (a_fch - FUEL_G_J_PER_KG + mu_mid @ thermo.FUEL_STOICH_KG_PER_KG)
-    ref_mix = np.zeros(n)
-    for dm, _h, _s, _b, g0k in flows:
-        ref_mix += np.einsum("ki,ki->k", dm, mu_mid) - g0k
-    return ChamberTerms(
-        control_volume=d_a, work=a_w, heat=a_l, fuel=a_f, flows=b_in, irreversibility=irr,
-        entropy_generation_j_per_k=s_gen, irreversibility_entropy=irr_s,
-        reference_combustion=ref_comb, reference_mixing=ref_mix,
-        reference_remainder=d_total - ref_comb - ref_mix, energy_residual=energy_residual,
-        mismatch=irr - irr_s - d_total,
-        combustion_estimate=combustion_irreversibility_estimate(fuel_kg, 0.5 * (states.t[1:] + states.t[:-1]),
-                                                                dead, a_fch),
-        heat_j=np.asarray(heat_j, dtype=np.float64).copy(),
-        fuel_burned_kg=np.asarray(fuel_kg, dtype=np.float64).copy(), availability_j=a[1:])
+
+@njit(cache=True)
+def _cylinder_kernel(main_t, main_p, main_v, main_m, work, main_heat, main_heat_over_t, main_fuel,
+                     pre_t, pre_p, pre_v, pre_m, pre_heat, pre_heat_over_t, pre_fuel, flow_dm, flow_h, flow_s,
+                     t0, p0, a_fch, out_main, out_pre, out_flow):
+    """Both chambers of one cylinder (``_chamber_kernel``) and the flow availabilities of the record flows
+    (intake, exhaust, throat: ``flow_dm`` (3, n, 4), ``flow_h``, ``flow_s`` (3, n), the record's directions)
+    into ``out_flow`` (3, n): B = H - T0 S - G0(dm) (Eq. 12)."""
+    nf, n = flow_h.shape
+    g0 = np.empty((nf, n))
+    for j in range(nf):
+        g0[j] = _stream_dead_gibbs(flow_dm[j], t0, p0)
+        for k in range(n):
+            out_flow[j, k] = flow_h[j, k] - t0 * flow_s[j, k] - g0[j, k]
+    sign = _FLOW_SIGN_MAIN.reshape(nf, 1)
+    _chamber_kernel(main_t, main_p, main_v, main_m, work, main_heat, main_heat_over_t, main_fuel,
+                    flow_dm * sign.reshape(nf, 1, 1), flow_h * sign, flow_s * sign, out_flow * sign, g0 * sign,
+                    t0, p0, a_fch, out_main)
+    _chamber_kernel(pre_t, pre_p, pre_v, pre_m, np.zeros(0), pre_heat, pre_heat_over_t, pre_fuel,
+                    -flow_dm[2:], -flow_h[2:], -flow_s[2:], -out_flow[2:], -g0[2:], t0, p0, a_fch, out_pre)
 
 
 def combustion_irreversibility_estimate(fuel_kg, t_k, dead: DeadState, a_fch: float) -> np.ndarray:
@@ -329,12 +380,6 @@ def combustion_irreversibility_estimate(fuel_kg, t_k, dead: DeadState, a_fch: fl
     temperatures impose on it (docs/second_law.md, section 8)."""
     fuel_kg = np.asarray(fuel_kg, dtype=np.float64)
     return fuel_kg * (a_fch - thermo.LHV_J_PER_KG * (1.0 - dead.t0_k / np.asarray(t_k, dtype=np.float64)))
-
-
-def _states(prev: CylinderOutput, rec: CylinderOutput, prefix: str) -> ChamberStates:
-    def cat(name):
-        return np.concatenate([getattr(prev, prefix + name)[-1:], getattr(rec, prefix + name)])
-    return ChamberStates(t=cat("t_k"), p=cat("p_pa"), v=cat("v_m3"), m=cat("mass_kg"))
 
 
 def paper_axis_deg(phi) -> np.ndarray:
@@ -351,29 +396,28 @@ def cylinder_terms(prev: CylinderOutput, rec: CylinderOutput, dead: DeadState = 
     ``rec`` beyond the record contract; all increments are used as integrated by the cylinder.
     """
     a_fch = fuel_chemical_availability() if a_fch is None else a_fch
-    t0 = dead.t0_k
+    n = int(np.asarray(rec.crank_angle_deg).shape[0])
 
-    def flow(name, sign):
-        dm = np.asarray(getattr(rec, name + "_mass_kg"), dtype=np.float64).reshape(-1, N_SPECIES)
-        h = np.asarray(getattr(rec, name + "_enthalpy_j"), dtype=np.float64)
-        s = np.asarray(getattr(rec, name + "_entropy_j_per_k"), dtype=np.float64)
-        g0 = stream_dead_gibbs(dm, dead)
-        b = h - t0 * s - g0
-        return (sign * dm, sign * h, sign * s, sign * b, sign * g0), b
+    def states(prefix):   # the start state (prev's last sample) and the n degree ends
+        return tuple(_f(np.concatenate([getattr(prev, prefix + name)[-1:], getattr(rec, prefix + name)]))
+                     for name in ("t_k", "p_pa", "v_m3", "mass_kg"))
 
-    intake, b_int = flow("intake", +1.0)
-    exhaust, b_exh = flow("exhaust", -1.0)
-    throat_main, b_thr = flow("throat", +1.0)
-    throat_pre = tuple(-x for x in throat_main)
+    def chamber_inputs(prefix):
+        return tuple(_f(getattr(rec, prefix + name)) for name in ("heat_j", "heat_over_t_j_per_k", "fuel_burned_kg"))
 
-    main = _chamber(_states(prev, rec, "main_"), np.asarray(rec.work_j, dtype=np.float64),
-                    rec.main_heat_j, rec.main_heat_over_t_j_per_k, rec.main_fuel_burned_kg,
-                    [intake, exhaust, throat_main], dead, a_fch)
-    pre = _chamber(_states(prev, rec, "pre_"), None, rec.pre_heat_j, rec.pre_heat_over_t_j_per_k,
-                   rec.pre_fuel_burned_kg, [throat_pre], dead, a_fch)
+    flows = ("intake", "exhaust", "throat")
+    flow_dm = np.ascontiguousarray(np.stack([np.asarray(getattr(rec, f + "_mass_kg"), dtype=np.float64)
+                                             .reshape(n, N_SPECIES) for f in flows]))
+    flow_h, flow_s = (_f(np.stack([getattr(rec, f + suffix) for f in flows])) for suffix in ("_enthalpy_j",
+                                                                                            "_entropy_j_per_k"))
+    out_main, out_pre = np.empty((len(_CHAMBER_ROWS), n)), np.empty((len(_CHAMBER_ROWS), n))
+    out_flow = np.empty((3, n))
+    _cylinder_kernel(*states("main_"), _f(rec.work_j), *chamber_inputs("main_"), *states("pre_"),
+                     *chamber_inputs("pre_"), flow_dm, flow_h, flow_s, dead.t0_k, dead.p0_pa, float(a_fch),
+                     out_main, out_pre, out_flow)
     return CylinderTerms(
         cylinder=int(rec.cylinder), crank_angle_deg=paper_axis_deg(rec.crank_angle_deg),
-        cycle=np.concatenate([prev.cycle[-1:], rec.cycle[:-1]]).astype(np.int64), main=main, pre=pre,
-        intake_flow=b_int, exhaust_flow=b_exh, throat_flow=b_thr,
+        cycle=np.concatenate([prev.cycle[-1:], rec.cycle[:-1]]).astype(np.int64), main=ChamberTerms(*out_main),
+        pre=ChamberTerms(*out_pre), intake_flow=out_flow[0], exhaust_flow=out_flow[1], throat_flow=out_flow[2],
         throat_mass_kg=np.asarray(rec.throat_mass_kg, dtype=np.float64).sum(axis=1),
         fuel_injected_kg=np.asarray(rec.fuel_injected_kg, dtype=np.float64).copy())
