@@ -16,6 +16,12 @@ in chunks closed by size (``chunk_size``) only.  The live file is a journal in c
 also close on flushes (which follow wall time), so ``close()`` rewrites it in canonical form unless the
 calls already were canonical.  The same topics and messages with the same times therefore give the same
 bytes, whatever the order in which they arrived and however the flushes fell.
+
+Memory: a writer keeps each chunk's index until ``close()`` writes the summary.  A live journal (periodic
+flushes, rewritten at close) is written without message indexes (``JOURNAL_INDEX_TYPES``), whose per-chunk
+offset of every channel is most of that memory (about 2.5 kB per chunk with 25 topics, a chunk per flush:
+a growth with the run's wall time); readers scan a chunk without them, and the canonical rewrite, which
+every journal gets, writes them.
 """
 from __future__ import annotations
 
@@ -27,7 +33,7 @@ from pathlib import Path
 
 import yaml
 from mcap.reader import make_reader
-from mcap.writer import CompressionType, Writer
+from mcap.writer import CompressionType, IndexType, Writer
 
 from bench_bag import format as fmt
 from bench_bag import order as bag_order
@@ -36,6 +42,8 @@ RUN_METADATA_NAME = "bench_run"
 LIBRARY = "virtual-test-bench bag_writer 1"
 DEFAULT_CHUNK_SIZE = 1 << 20
 DEFAULT_FLUSH_PERIOD_S = 0.5
+JOURNAL_INDEX_TYPES = IndexType.ALL & ~IndexType.MESSAGE
+"""Indexes of a live journal: no message indexes (see the module docstring)."""
 _COMPRESSION = {"none": CompressionType.NONE, "": CompressionType.NONE,
                 "zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4}
 
@@ -81,7 +89,9 @@ class BagWriter:
         self._last_flush = time.monotonic()
         self._closed = False
         self._file = open(self.path, "wb")
-        self._mcap = Writer(self._file, chunk_size=chunk_size, compression=_COMPRESSION[compression])
+        self._journal = canonical and flush_period_s is not None   # a live file, rewritten at close
+        self._mcap = Writer(self._file, chunk_size=chunk_size, compression=_COMPRESSION[compression],
+                            index_types=JOURNAL_INDEX_TYPES if self._journal else IndexType.ALL)
         self._mcap.start(profile=fmt.PROFILE, library=LIBRARY)
         if self.run_metadata:
             self._mcap.add_metadata(RUN_METADATA_NAME, self.run_metadata)
@@ -190,7 +200,7 @@ class BagWriter:
             self._closed = True
             # Close the last chunk first so the final bag-info record always follows the data
             # (the same layout whether or not flushes happened).
-            not_canonical = self._irregular or self._unordered
+            not_canonical = self._irregular or self._unordered or self._journal
             self._mcap.flush()
             self._write_bag_info()
             self._mcap.finish()

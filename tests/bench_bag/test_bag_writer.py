@@ -156,6 +156,39 @@ def test_same_calls_give_the_same_bytes_whatever_the_flushes(tmp_path):
     assert len(digests) == 1
 
 
+def test_a_live_journal_holds_no_message_index_and_the_closed_bag_has_them(tmp_path):
+    """A recorder's live file (periodic flushes) is written without message indexes, whose offsets the writer
+    would otherwise keep in memory for every chunk until close; closing rewrites it with them, to the very
+    bytes of the same calls written without flushes."""
+    from mcap.exceptions import EndOfFile
+    from mcap.records import Chunk, MessageIndex
+    from mcap.stream_reader import StreamReader
+
+    items = messages(per_topic=4, seed=3)
+    plain = write_bag(tmp_path / "plain" / "run", items, chunk_size=4096, flush_period_s=None)
+    w = BagWriter(tmp_path / "live" / "run", run_metadata=RUN_METADATA, chunk_size=4096, flush_period_s=1e9)
+    for name in msg_defs.message_names():
+        w.add_topic(topic_of(name), name, [LATCHED] if name.endswith("BenchStatus") else [LOCK_STEP],
+                    msg_defs.generated_type_hash(name))
+    for j, (topic, _name, _msg, data, t) in enumerate(items):
+        w.write(topic, data, t, t + 7)
+        if (j + 1) % 5 == 0:
+            w.flush()
+    kinds = set()
+    with open(_mcap(tmp_path / "live" / "run"), "rb") as f:   # the journal as a kill would leave it: no footer
+        try:
+            for record in StreamReader(f, skip_magic=False, emit_chunks=True).records:
+                kinds.add(type(record))
+        except EndOfFile:
+            pass
+    assert Chunk in kinds and MessageIndex not in kinds
+    assert w.close() == plain
+    with open(_mcap(tmp_path / "live" / "run"), "rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary.chunk_indexes and all(ci.message_index_offsets for ci in summary.chunk_indexes)
+    assert _mcap(tmp_path / "live" / "run").read_bytes() == _mcap(tmp_path / "plain" / "run").read_bytes()
+
+
 def test_qos_yaml_round_trips_and_infinite_durations():
     q = fmt.qos_dict("unknown", 0, "reliable", "transient_local", fmt.INFINITE_NS, fmt.INFINITE_NS,
                      "automatic", fmt.INFINITE_NS)
