@@ -10,7 +10,8 @@ listens to the recorder's lag topic (``/recorder/lag``, docs/reliability.md). Re
 warm-up (the first sample once the graph reached ``--warmup`` of its final block, 20 % by default) and at the
 end (the last sample at which every node was still running), the growth in %, and whether it is below
 ``--max-growth-pct`` (5 %); and the recorder's lag over the run (max and percentiles of blocks behind, of sim
-seconds behind and of messages unwritten). Writes the figures to ``DIR/soak_rss.json``; the bag is deleted
+seconds behind and of messages unwritten), and how long each node ran on after the physics stopped (an
+observer draining a backlog, the recorder closing the bag). Writes the figures to ``DIR/soak_rss.json``; the bag is deleted
 at the end unless ``--keep-bag`` (a full-profile bag is about 3 MB per engine cycle).
 Exit code: 0 if every node's growth is below the limit and bench up succeeded, 1 otherwise.
 """
@@ -208,6 +209,10 @@ def main(argv=None) -> int:
         half = at_fraction(0.5)
         if half is not None and end is not None:
             nodes[n]["growth_second_half_pct"] = round(100.0 * (end[1][n] - half[1][n]) / half[1][n], 2)
+    # how long each node ran on once the physics had stopped (the dyno's last sample): an observer's backlog,
+    # the recorder's close (the canonical rewrite)
+    last_seen = {n: max(t for t, s in samples if n in s) for n in names}
+    after_physics = {n: round(last_seen[n] - last_seen["dyno"], 1) for n in names} if "dyno" in last_seen else {}
     during = [r for _, r in reports]
     lag_blocks = [float(r["lag_blocks"]) for r in during if "lag_blocks" in r]
     lag_s = [float(r["lag_sim_s"]) for r in during if "lag_sim_s" in r]
@@ -227,7 +232,7 @@ def main(argv=None) -> int:
                                                 "p95": percentile(unwritten, 95)},
                          "recorder_max": {k: last.get(k) for k in ("max_lag_blocks", "max_lag_sim_s",
                                                                     "max_unwritten_messages")}},
-        "rss_kib_at_fraction_of_run": profile,
+        "rss_kib_at_fraction_of_run": profile, "ran_after_physics_s": after_physics,
         "ok": ok,
     }
     (out / "soak_rss.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -243,6 +248,8 @@ def main(argv=None) -> int:
               f"{'' if v['ok'] else '  FAIL (limit ' + str(args.max_growth_pct) + ' %)'}")
     print("RSS MiB at a fraction of the run: " + "; ".join(
         f"{k}: " + ", ".join(f"{n} {v / 1024:.0f}" for n, v in row.items()) for k, row in profile.items()))
+    print("ran on after the physics stopped (s): " + ", ".join(
+        f"{n} {v:g}" for n, v in after_physics.items() if v > 0))
     rl = summary["recorder_lag"]
     print(f"recorder lag over {rl['reports']} reports: blocks max {rl['lag_blocks']['max']} "
           f"(p50 {rl['lag_blocks']['p50']}, p95 {rl['lag_blocks']['p95']}); sim s max {rl['lag_sim_s']['max']}; "
