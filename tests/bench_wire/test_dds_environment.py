@@ -21,8 +21,9 @@ rclpy.shutdown()
 """
 
 
-def _mapped_shm(env):
-    out = subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, timeout=60)
+def _mapped_shm(env, before: str = ""):
+    out = subprocess.run([sys.executable, "-c", before + PROBE], env=env, capture_output=True, text=True,
+                         timeout=120)
     assert out.returncode == 0, out.stderr
     return ast.literal_eval(out.stdout.strip().splitlines()[-1])   # the list the probe printed
 
@@ -46,3 +47,10 @@ def test_a_bench_process_maps_no_shared_memory_while_a_plain_localhost_one_does(
     plain = dict(_base_env(), **{RANGE_ENV: "LOCALHOST"})
     assert any("fastrtps_port" in f for f in _mapped_shm(plain))
     assert _mapped_shm(bench_environment(_base_env())) == []
+
+
+def test_a_node_started_by_hand_gets_the_bench_environment():
+    """``ros2 run bench_nodes NAME`` and ``python -m bench_nodes NAME`` go through executables.entry: under the
+    plain LOCALHOST setting of a user's shell, the process still maps no shared memory."""
+    plain = dict(_base_env(), **{RANGE_ENV: "LOCALHOST"})
+    assert _mapped_shm(plain, "from bench_nodes.executables import entry\nentry('daq')\n") == []

@@ -21,10 +21,19 @@ EXECUTABLES = {
 
 
 def entry(name: str):
-    """The function of executable ``name``."""
+    """The function of executable ``name``, in a process given the bench's DDS environment first
+    (bench_wire.qos.bench_environment: loopback UDP, no shared memory, unless the caller set a profile or
+    another discovery range), so a node started by hand (``ros2 run bench_nodes dyno`` after setup.bash, or
+    ``python -m bench_nodes``) is configured as the launcher configures its children: a node process ends
+    without the DDS teardown, which must not leave a shared-memory port locked."""
+    import os
+
+    from bench_wire.qos import bench_environment
+
     try:
         target = EXECUTABLES[name]
     except KeyError:
         raise ValueError(f"executable = {name!r}: bench_nodes has {', '.join(sorted(EXECUTABLES))}") from None
+    bench_environment(os.environ)
     module, _, function = target.partition(":")
     return getattr(importlib.import_module(module), function)
