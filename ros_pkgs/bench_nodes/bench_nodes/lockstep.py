@@ -123,6 +123,59 @@ def publish_blocking(pub, msg, timeout_s: float | None = None) -> None:
             time.sleep(0.005)
 
 
+# At the end of a run, how long a status topic (/diagnostics, /bench/status, /clock: keep-last, or the
+# observers' keep-all /diagnostics) may wait for its acknowledgements. Its readers are the recorder, which
+# acknowledges within a heartbeat (0.1 s), and lock-step partners or alarm listeners (dyno, fuel pump) that may
+# have ended already without acknowledging the last reports (a process ends without the DDS teardown,
+# bench_nodes.process_end): waiting for them would last until DDS drops them (the 8 s lease), in every run.
+STATUS_FLUSH_S = 2.0
+
+
+def carries_backlog(pub) -> bool:
+    """A data topic whose reader may hold a backlog at the end of a run: keep-all (the block topics, the
+    observers' outputs), /diagnostics excepted. Such a reader acknowledges as it takes, so a slow observer's
+    samples wait in this writer until it gets to them."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.qos import HistoryPolicy
+
+    return pub.qos_profile.history == HistoryPolicy.KEEP_ALL and pub.msg_type is not DiagnosticArray
+
+
+def flush_publishers(publishers, budget_s: float | None = None, stop=lambda: False, log=None) -> bool:
+    """Wait until every matched subscriber acknowledged what ``publishers`` published (before the process
+    ends), the data topics first (``carries_backlog``), the status topics last: in slices of at most a second
+    while a publisher still has subscribers, ``budget_s`` in all if given. By default no wall-clock cap for the
+    data topics, so that a slow reader on a loaded machine gets its whole backlog (a reader that vanished is
+    unmatched by DDS when its lease ends), and STATUS_FLUSH_S for the status topics; ``stop()`` ends the wait.
+    ``log(text)`` is told how long the data took when it was more than a second. True when the data topics were
+    acknowledged by every reader (the status topics' acknowledgements are not counted: see STATUS_FLUSH_S)."""
+    from rclpy.duration import Duration
+
+    def flush(pubs, budget):
+        end = None if budget is None else time.monotonic() + budget
+        acked = True
+        for pub in pubs:
+            while not pub.wait_for_all_acked(Duration(seconds=min(1.0, budget or 1.0))):
+                if stop() or (end is not None and time.monotonic() >= end):
+                    return False
+                if pub.get_subscription_count() == 0:
+                    acked = False
+                    break
+        return acked
+
+    pubs = list(publishers)
+    t0 = time.monotonic()
+    try:
+        acked = flush([p for p in pubs if carries_backlog(p)], budget_s)
+        if log is not None and time.monotonic() - t0 > 1.0:
+            log(f"waited {time.monotonic() - t0:.1f} s until the readers had our last messages "
+                f"({'all' if acked else 'not all'} acknowledged)")
+        flush([p for p in pubs if not carries_backlog(p)], STATUS_FLUSH_S if budget_s is None else budget_s)
+    except Exception:  # the context is already shut down (Ctrl-C, a crash): nothing left to deliver
+        return False
+    return acked
+
+
 @dataclass
 class _Input:
     topic: str
@@ -235,14 +288,12 @@ class LockstepNode(Node):
                 return False
         return True
 
-    def flush_outputs(self, timeout_s: float = 5.0) -> bool:
-        """Wait until every subscriber acknowledged our messages (call before the process exits)."""
-        from rclpy.duration import Duration
-
-        try:
-            return all(pub.wait_for_all_acked(Duration(seconds=timeout_s)) for pub in self._outputs.values())
-        except Exception:  # the context is already shut down (Ctrl-C, a crash): nothing left to flush
-            return False
+    def flush_outputs(self, timeout_s: float | None = 5.0) -> bool:
+        """Wait until every subscriber acknowledged our messages (call before the process exits): at most
+        ``timeout_s``, or with None for as long as a reader of a block topic is matched and the process is not
+        stopping (``flush_publishers``)."""
+        return flush_publishers(self._outputs.values(), timeout_s, log=self.get_logger().info,
+                                stop=lambda: STOP.is_set() or self.stop_requested())
 
     def _publish(self, msgs: dict[str, object]) -> None:
         for topic, msg in msgs.items():
@@ -425,9 +476,11 @@ def spin_until_done(node: LockstepNode, executor=None, extra_nodes=(), stop=lamb
             except StopRequested:   # a publish waiting on back-pressure was ended by the stop
                 break
     finally:
-        # on a fault, give the recorder a moment for our last messages but do not wait for a dead partner;
-        # when asked to stop, a second at most (the node must be gone within STOP_BUDGET_S)
-        node.flush_outputs(1.0 if stop() or STOP.is_set() else 5.0 if node.error is None else 0.5)
+        # at a normal end, wait until every matched reader has our last blocks: an observer slower than the
+        # graph (the analyser on a loaded machine) may still be up to the DDS history bound behind, and what it
+        # has not acknowledged dies with this process. On a fault, give the recorder a moment but do not wait
+        # for a dead partner; when asked to stop, a second at most (gone within STOP_BUDGET_S)
+        node.flush_outputs(1.0 if stop() or STOP.is_set() else None if node.error is None else 0.5)
         executor.remove_node(node)
     if node.error is not None:
         raise node.error

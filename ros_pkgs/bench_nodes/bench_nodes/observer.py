@@ -8,7 +8,8 @@ import time
 import rclpy
 from rclpy.node import Node
 
-from bench_nodes.lockstep import drain, expected_counts, make_executor, publish_blocking, take_reported
+from bench_nodes.lockstep import (drain, expected_counts, flush_publishers, make_executor, publish_blocking,
+                                  take_reported)
 from bench_nodes.process_end import run_then_end
 from bench_nodes.strays import BlockSequence
 from bench_wire import topics
@@ -41,23 +42,6 @@ class GatedPublisher:
             queue, self._queue = self._queue, None
             for msg in queue:
                 publish_blocking(self.publisher, msg)
-
-
-def flush_publishers(node: Node, budget_s: float | None = None) -> None:
-    """Wait until every subscriber acknowledged what ``node`` published (before destroying it): in one-second
-    slices while the publisher still has subscribers (``budget_s`` in all if given; by default no wall-clock
-    cap, so that a slow reader on a loaded machine gets its whole backlog), while a vanished reader (unmatched
-    by DDS) does not hold the shutdown."""
-    from rclpy.duration import Duration
-
-    end = None if budget_s is None else time.monotonic() + budget_s
-    try:
-        for pub in list(node.publishers):
-            while (end is None or time.monotonic() < end) and pub.get_subscription_count() > 0:
-                if pub.wait_for_all_acked(Duration(seconds=1.0)):
-                    break
-    except Exception:  # context already shut down: nothing left to deliver
-        return
 
 
 class ObserverNode(Node):
@@ -141,7 +125,7 @@ def spin_observer(node: Node, kind: str = "events") -> int:
     if isinstance(node, ObserverNode):
         node.finish()
         node.release_gates(executor)
-    flush_publishers(node)
+    flush_publishers(node.publishers, log=node.get_logger().info)
     executor.remove_node(node)
     return 0
 

@@ -67,7 +67,8 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"error: {n.error}", file=sys.stderr, flush=True)
                 code = 3
         for n in nodes:
-            n.flush_outputs(0.3 if stop else 5.0 if code == 0 else 0.5)  # 9 nodes: within the 5 s stop budget
+            # normal end: until every reader has it (lockstep.spin_until_done); a stop: within the 5 s budget
+            n.flush_outputs(0.3 if stop else None if code == 0 else 0.5)
     except BaseException:   # a bug: say where; the process still ends without the DDS teardown
         import traceback
 
