@@ -54,3 +54,44 @@ def test_a_node_started_by_hand_gets_the_bench_environment():
     plain LOCALHOST setting of a user's shell, the process still maps no shared memory."""
     plain = dict(_base_env(), **{RANGE_ENV: "LOCALHOST"})
     assert _mapped_shm(plain, "from bench_nodes.executables import entry\nentry('daq')\n") == []
+
+
+def test_a_keep_all_writer_waits_for_a_reader_2000_samples_behind():
+    """The bench's history limits (config/dds_profile.xml: 1000 samples per writer and per reader) bound how far
+    an observer can fall behind before the graph waits for it: a writer absorbs exactly 2000 samples into a
+    reader that takes none (Fast DDS defaults: 10 000). Publishing retries for up to 5 s after a refusal, so
+    the count does not depend on how fast the reader's acknowledgements come."""
+    code = (
+        "import subprocess, sys, time\n"
+        "import rclpy\n"
+        "from rclpy._rclpy_pybind11 import RCLError\n"
+        "from std_msgs.msg import Float64MultiArray\n"
+        "from bench_wire.qos import LOCKSTEP_QOS\n"
+        "reader = sys.argv[1:] == ['reader']\n"
+        "rclpy.init()\n"
+        "node = rclpy.create_node('history_probe_' + ('reader' if reader else 'writer'))\n"
+        "if reader:\n"
+        "    node.create_subscription(Float64MultiArray, '/history_probe', lambda m: None, LOCKSTEP_QOS)\n"
+        "    time.sleep(300)\n"
+        "    sys.exit(0)\n"
+        "child = subprocess.Popen([sys.executable, '-c', CODE, 'reader'])\n"
+        "pub = node.create_publisher(Float64MultiArray, '/history_probe', LOCKSTEP_QOS)\n"
+        "while pub.get_subscription_count() < 1:\n"
+        "    time.sleep(0.05)\n"
+        "msg, n, refused_since = Float64MultiArray(data=[0.0] * 100), 0, None\n"
+        "while n < 20000:\n"
+        "    try:\n"
+        "        pub.publish(msg)\n"
+        "        n, refused_since = n + 1, None\n"
+        "    except RCLError:\n"
+        "        refused_since = refused_since or time.monotonic()\n"
+        "        if time.monotonic() - refused_since > 5.0:\n"
+        "            break\n"
+        "child.kill()\n"
+        "print(n)\n"
+    )
+    env = bench_environment(_base_env())
+    out = subprocess.run([sys.executable, "-c", f"CODE = {code!r}\n" + code], env=env, capture_output=True,
+                         text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert int(out.stdout.strip().splitlines()[-1]) == 2000
