@@ -2,7 +2,7 @@
 # Soak tests of the bench's reliability (issue 13; docs/reliability.md). Not in CI: about 2-4 hours on 2 cores.
 #   1. the 600-cycle load-ramp run with two CPU hogs loading both cores, LOADED_RUNS times (default 3)
 #   2. the loaded-machine stress test (tests/bench_bringup/test_isolation.py), STRESS_RUNS times (default 5)
-#   3. tests/bench_bringup/test_bench_graph.py and test_bag_determinism.py, LOOPS times each (default 20)
+#   3. tests/bench_bringup/test_bench_graph.py and test_bag_determinism.py, LOOPS times each (default 20), in turn
 # Every run is counted, pass or fail; nothing is rerun. The summary goes to stdout and to $OUT/summary.txt.
 # Usage: scripts/soak_tests.sh [OUT_DIR]   (env: LOADED_RUNS, STRESS_RUNS, LOOPS, CYCLES)
 set -u
@@ -34,16 +34,23 @@ for i in $(seq 1 "$LOADED_RUNS"); do
 done
 summary "loaded $CYCLES-cycle runs: $ok of $LOADED_RUNS completed"
 
-loop() {  # loop NAME RUNS PYTEST_ARGS...
-  local name=$1 runs=$2 passed=0
+declare -A passed
+run_once() {  # run_once NAME I PYTEST_ARGS...: one counted run, its log in $OUT/NAME_I.log
+  local name=$1 i=$2
   shift 2
-  for i in $(seq 1 "$runs"); do
-    if $PY -m pytest -q -p no:cacheprovider "$@" > "$OUT/${name}_$i.log" 2>&1; then passed=$((passed + 1));
-    else summary "  $name run $i failed: $(grep -m1 -E '^(FAILED|ERROR)' "$OUT/${name}_$i.log")"; fi
-  done
-  summary "$name: $passed of $runs passed"
+  if $PY -m pytest -q -p no:cacheprovider "$@" > "$OUT/${name}_$i.log" 2>&1; then
+    passed[$name]=$(( ${passed[$name]:-0} + 1 )); summary "  $name run $i: passed";
+  else summary "  $name run $i failed: $(grep -m1 -E '^(FAILED|ERROR)' "$OUT/${name}_$i.log")"; fi
 }
-loop stress "$STRESS_RUNS" tests/bench_bringup/test_bag_determinism.py -k same_config_records_the_same_bag
-loop bench_graph "$LOOPS" tests/bench_bringup/test_bench_graph.py
-loop bag_determinism "$LOOPS" tests/bench_bringup/test_bag_determinism.py
+for i in $(seq 1 "$STRESS_RUNS"); do
+  run_once stress "$i" tests/bench_bringup/test_bag_determinism.py -k same_config_records_the_same_bag
+done
+[ "$STRESS_RUNS" -gt 0 ] && summary "stress: ${passed[stress]:-0} of $STRESS_RUNS passed"
+# the two module loops alternate, so that a soak cut short still has a count of each
+for i in $(seq 1 "$LOOPS"); do
+  run_once bench_graph "$i" tests/bench_bringup/test_bench_graph.py
+  run_once bag_determinism "$i" tests/bench_bringup/test_bag_determinism.py
+done
+summary "bench_graph: ${passed[bench_graph]:-0} of $LOOPS passed"
+summary "bag_determinism: ${passed[bag_determinism]:-0} of $LOOPS passed"
 echo "logs and summary: $OUT"
