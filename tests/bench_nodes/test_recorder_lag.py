@@ -1,5 +1,6 @@
 """The recorder's lag: how far the bag is behind the newest block the recorder knows of, and how many messages
 it holds unwritten, published on /recorder/lag (never recorded)."""
+import re
 import signal
 
 import pytest
@@ -87,13 +88,19 @@ def test_the_recorder_publishes_its_lag_and_keeps_it_out_of_the_bag(node, tmp_pa
             cyl.publish(block(cyl_cls, k))
         assert spin_until(lambda: _values(reports[-1])["messages"] == "20")
         v = _values(reports[-1])
-        assert (v["lag_blocks"], v["lag_sim_s"], v["max_lag_blocks"]) == ("0", "0.000000", "6")
+        assert (v["lag_blocks"], v["lag_sim_s"]) == ("0", "0.000000")
+        # the maximum also saw the first blocks in flight: at least the settled 6, at most 10 (the probe had
+        # block 9 while nothing was recorded yet); a loaded machine reports such a moment now and then
+        max_lag = int(v["max_lag_blocks"])
+        assert 6 <= max_lag <= 10, v
         assert v["unwritten_messages"] == "20" and v["max_unwritten_messages"] == "20"
     finally:
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err
-    assert "lag max 6 blocks, 0.060 s sim, 20 messages unwritten" in out, out
+    summary = re.search(r"lag max (\d+) blocks, ([\d.]+) s sim, 20 messages unwritten", out)
+    assert summary and int(summary[1]) == max_lag, out
+    assert 0.06 <= float(summary[2]) <= 0.09, out   # sim time: from a recorded block (0 .. 3) to block 9
     with BagReader(bag) as reader:
         assert set(reader.topics) == {SHAFT, CYL}   # the lag topic is not recorded
         assert sum(1 for _ in reader.messages()) == 20

@@ -151,13 +151,15 @@ def flush_publishers(publishers, budget_s: float | None = None, stop=lambda: Fal
     acknowledged by every reader (the status topics' acknowledgements are not counted: see STATUS_FLUSH_S)."""
     from rclpy.duration import Duration
 
-    def flush(pubs, budget):
-        end = None if budget is None else time.monotonic() + budget
+    def flush(pubs, end):
         acked = True
         for pub in pubs:
-            while not pub.wait_for_all_acked(Duration(seconds=min(1.0, budget or 1.0))):
-                if stop() or (end is not None and time.monotonic() >= end):
+            while True:
+                left = 1.0 if end is None else end - time.monotonic()
+                if left <= 0 or stop():
                     return False
+                if pub.wait_for_all_acked(Duration(seconds=min(1.0, left))):
+                    break
                 if pub.get_subscription_count() == 0:
                     acked = False
                     break
@@ -165,12 +167,13 @@ def flush_publishers(publishers, budget_s: float | None = None, stop=lambda: Fal
 
     pubs = list(publishers)
     t0 = time.monotonic()
+    end = None if budget_s is None else t0 + budget_s   # a budget is for the whole call
     try:
-        acked = flush([p for p in pubs if carries_backlog(p)], budget_s)
+        acked = flush([p for p in pubs if carries_backlog(p)], end)
         if log is not None and time.monotonic() - t0 > 1.0:
             log(f"waited {time.monotonic() - t0:.1f} s until the readers had our last messages "
                 f"({'all' if acked else 'not all'} acknowledged)")
-        flush([p for p in pubs if not carries_backlog(p)], STATUS_FLUSH_S if budget_s is None else budget_s)
+        flush([p for p in pubs if not carries_backlog(p)], end or time.monotonic() + STATUS_FLUSH_S)
     except Exception:  # the context is already shut down (Ctrl-C, a crash): nothing left to deliver
         return False
     return acked
