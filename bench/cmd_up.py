@@ -99,6 +99,9 @@ def run(args) -> int:
     if result.graph.interrupted:
         print("bench up: interrupted: every node was stopped", file=sys.stderr)
     failed = {n: rc for n, rc in result.graph.returncodes.items() if rc not in (0, -2, 130)}
+    if result.graph.timed_out_s is not None:
+        print(f"bench up: error: the run did not finish within its wall-clock limit of "
+              f"{result.graph.timed_out_s:.0f} s and was stopped; the bag holds the blocks run so far", file=sys.stderr)
     if result.graph.first_failure:
         print(f"bench up: the first node to fail: {result.graph.first_failure} (the others followed it)",
               file=sys.stderr)
@@ -124,4 +127,5 @@ def run(args) -> int:
             print(f"bench up: cycle-by-cycle figure {figure}", file=sys.stderr)
     if result.alarm:
         print(f"bench up: the run ended in ALARM: {result.alarm}", file=sys.stderr)
-    return 1 if failed or result.alarm else (130 if result.graph.interrupted else 0)
+    timed_out = result.graph.timed_out_s is not None
+    return 1 if failed or result.alarm or timed_out else (130 if result.graph.interrupted else 0)

@@ -66,6 +66,8 @@ class UpOptions:
     live_port: int | None = None     # serve the topics to the Foxglove app on this port (docs/live.md)
     daq: dict = field(default_factory=dict)  # the daq node's driver and file (docs/daq.md; default the sim driver)
     limits: Path | None = None       # limit table of the nodes (default config/limits.yaml; docs/reliability.md)
+    timeout_s: float | None = None   # wall-clock limit on the run (default none: a long run on a busy machine
+                                     # may take hours; a hung partner ends it through the nodes' stall budget)
 
 
 @dataclass
@@ -126,7 +128,7 @@ def bench_up(loaded, scenario_name: str, options: UpOptions = UpOptions()) -> Up
     try:
         run = launcher.launch_graph(nodes, plan.snapshot_path, snap.run_blocks, recording=plan.recording,
                                     log_dir=plan.run_dir, on_tick=console.tick, single_process=options.single_process,
-                                    namespace=options.namespace, overrides=overrides)
+                                    namespace=options.namespace, overrides=overrides, timeout_s=options.timeout_s)
     finally:
         console.close()
         rclpy.try_shutdown()

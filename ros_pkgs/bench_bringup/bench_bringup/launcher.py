@@ -47,10 +47,11 @@ class GraphRun:
     wall_s: float
     interrupted: bool = False
     first_failure: str | None = None   # the node whose process failed first (exit code not 0 / 130 / -2)
+    timed_out_s: float | None = None   # the wall-clock limit that stopped the physics before its last block
 
     @property
     def ok(self) -> bool:
-        return all(rc == 0 for rc in self.returncodes.values())
+        return self.timed_out_s is None and all(rc == 0 for rc in self.returncodes.values())
 
 
 @dataclass(frozen=True)
@@ -139,14 +140,16 @@ def dump_stacks(proc: subprocess.Popen, wait_s: float = 1.0) -> None:
 
 
 def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, recording: Recording | None = None,
-                 external: dict[str, int] | None = None, timeout_s: float = 3600.0, log_dir: Path | None = None,
+                 external: dict[str, int] | None = None, timeout_s: float | None = 3600.0, log_dir: Path | None = None,
                  on_tick=None, single_process: bool = False, namespace: str = "",
                  overrides: dict | None = None) -> GraphRun:
     """Run graph ``nodes`` from the snapshot for ``n_blocks``: the recorder first, then the observers, then the
     physics (each its own process, or with ``single_process`` all physics in one on one executor,
     bench_nodes.run_all); ``on_tick()`` is called every 50 ms while the graph runs (progress, commands).
     The console (role console) is the caller's own node: only counted, not started. ``namespace``: see the
-    module docstring (the recorder is given the namespaced topic names); ``overrides``: per-node parameters."""
+    module docstring (the recorder is given the namespaced topic names); ``overrides``: per-node parameters.
+    ``timeout_s``: a wall-clock limit on the physics (None: none); reaching it stops the graph like a Ctrl-C
+    and is reported in ``GraphRun.timed_out_s`` (the run is then not ``ok``)."""
     env = bench_environment(dict(os.environ))
     remove_dead_segments()   # a port a dead process left locked hangs the next shared-memory participant on it
     log_dir = Path(log_dir or snapshot_path.parent)
@@ -193,6 +196,7 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
     previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     interrupted = []
     failures: list[str] = []   # in the order the launcher saw them fail
+    timed_out = None
 
     def note_failures() -> None:
         for name, proc in procs.items():
@@ -209,8 +213,9 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
         signal.signal(s, on_signal)
     try:
         physics = ["physics"] if single_process else [n.name for n, _ in plan]
-        deadline = t0 + timeout_s
-        while any(procs[n].poll() is None for n in physics) and time.monotonic() < deadline and not interrupted:
+        deadline = None if timeout_s is None else t0 + timeout_s
+        while (any(procs[n].poll() is None for n in physics) and not interrupted
+               and (deadline is None or time.monotonic() < deadline)):
             note_failures()
             dead = [n for n in watched if procs[n].poll() not in (None, 0)]
             if dead:  # an observer died (bad parameters, a crash): the physics would wait for it in vain
@@ -227,6 +232,11 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
                 on_tick()
             else:
                 time.sleep(0.05)
+        if (deadline is not None and time.monotonic() >= deadline and not interrupted and not failures
+                and any(procs[n].poll() is None for n in physics)):
+            timed_out = timeout_s
+            print(f"launcher: the physics did not finish within the wall-clock limit of {timeout_s:.0f} s; "
+                  "stopping the graph", file=sys.stderr)
     finally:
         # Stop in dependency order, also after an error here: physics first, then the observers in reverse
         # start order (analyser and daq drain their backlog and flush it to the recorder), the recorder last.
@@ -246,4 +256,4 @@ def launch_graph(nodes: list[NodeSpec], snapshot_path: Path, n_blocks: int, *, r
     causes = [n for n in failures if "lost its publisher" not in out.get(n, "")]
     failures = causes + [n for n in failures if n not in causes]
     return GraphRun({n: p.returncode for n, p in procs.items()}, out, time.monotonic() - t0, bool(interrupted),
-                    failures[0] if failures else None)
+                    failures[0] if failures else None, timed_out)
