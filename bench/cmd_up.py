@@ -99,7 +99,8 @@ def run(args) -> int:
     if result.graph.interrupted:
         print("bench up: interrupted: every node was stopped", file=sys.stderr)
     failed = {n: rc for n, rc in result.graph.returncodes.items() if rc not in (0, -2, 130)}
-    if result.graph.timed_out_s is not None:
+    timed_out = result.graph.timed_out_s is not None
+    if timed_out:
         print(f"bench up: error: the run did not finish within its wall-clock limit of "
               f"{result.graph.timed_out_s:.0f} s and was stopped; the bag holds the blocks run so far", file=sys.stderr)
     if result.graph.first_failure:
@@ -127,5 +128,4 @@ def run(args) -> int:
             print(f"bench up: cycle-by-cycle figure {figure}", file=sys.stderr)
     if result.alarm:
         print(f"bench up: the run ended in ALARM: {result.alarm}", file=sys.stderr)
-    timed_out = result.graph.timed_out_s is not None
     return 1 if failed or result.alarm or timed_out else (130 if result.graph.interrupted else 0)
