@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Soak tests of the bench's reliability (issue 13; docs/reliability.md). Not in CI: about 2-4 hours on 2 cores.
 #   1. the 600-cycle load-ramp run with two CPU hogs loading both cores, LOADED_RUNS times (default 3)
-#   2. the loaded-machine stress test (tests/bench_bringup/test_isolation.py), STRESS_RUNS times (default 5)
+#   2. the loaded-machine stress test (test_bag_determinism.py -k same_config_records_the_same_bag), STRESS_RUNS
+#      times (default 5)
 #   3. tests/bench_bringup/test_bench_graph.py and test_bag_determinism.py, LOOPS times each (default 20), in turn
 # Every run is counted, pass or fail; nothing is rerun. The summary goes to stdout and to $OUT/summary.txt.
 # Usage: scripts/soak_tests.sh [OUT_DIR]   (env: LOADED_RUNS, STRESS_RUNS, LOOPS, CYCLES)

@@ -165,15 +165,17 @@ def flush_publishers(publishers, budget_s: float | None = None, stop=lambda: Fal
                     break
         return acked
 
-    pubs = list(publishers)
+    data, status = [], []
+    for pub in publishers:
+        (data if carries_backlog(pub) else status).append(pub)
     t0 = time.monotonic()
     end = None if budget_s is None else t0 + budget_s   # a budget is for the whole call
     try:
-        acked = flush([p for p in pubs if carries_backlog(p)], end)
+        acked = flush(data, end)
         if log is not None and time.monotonic() - t0 > 1.0:
             log(f"waited {time.monotonic() - t0:.1f} s until the readers had our last messages "
                 f"({'all' if acked else 'not all'} acknowledged)")
-        flush([p for p in pubs if not carries_backlog(p)], end or time.monotonic() + STATUS_FLUSH_S)
+        flush(status, end or time.monotonic() + STATUS_FLUSH_S)
     except Exception:  # the context is already shut down (Ctrl-C, a crash): nothing left to deliver
         return False
     return acked
