@@ -42,19 +42,20 @@
     </participant>
     <!-- Reliable writers: a heartbeat every 100 ms while a sample is unacknowledged (default 3 s), so a
          sample a reader missed is asked for (NACK) and resent within ~0.1 s; NACKs are answered after 5 ms.
-         History limits of writers and readers (keep-all topics: the bench's block topics): 1000 samples each,
-         so a reader at most ~2000 blocks behind its writer (its own 1000 + the writer's 1000 unacknowledged)
+         History limits of writers and readers (keep-all topics: the bench's block topics): 200 samples each,
+         so a reader at most ~400 blocks behind its writer (its own 200 + the writer's 200 unacknowledged)
          before the writer waits for it: an observer slower than the graph (the analyser on a loaded machine)
-         holds the graph back at that bound instead of Fast DDS's default 5000 + 5000 (measured: a writer
-         absorbed 10 000 samples into a reader that took none, 2000 with these limits), which kept up to
-         10 000 blocks of every input topic in the analyser's memory (docs/reliability.md, "Soak"). A lock-step
-         reader is never more than a block or two behind. 1000 is the recorder's keep-last depth; deeper
-         keep-last endpoints still get their depth (rmw_fastrtps raises the limit). -->
+         holds the graph back at that bound (measured: a writer absorbed 400 samples into a reader that took
+         none; 10 000 with Fast DDS's default 5000 + 5000). A reader's sample pool keeps the largest backlog it
+         ever held, so the bound is also the most memory an observer's inputs take (the analyser: ~7 MB), and
+         it is reached early in a run instead of whenever the backlog first peaks (docs/reliability.md, "Soak").
+         A lock-step reader is never more than a block or two behind. Keep-last endpoints deeper than 200 (the
+         recorder's depth-1000 readers) still get their depth (rmw_fastrtps raises the limit). -->
     <data_writer profile_name="bench_writer" is_default_profile="true">
       <topic>
         <resourceLimitsQos>
-          <max_samples>1000</max_samples>
-          <max_samples_per_instance>1000</max_samples_per_instance>
+          <max_samples>200</max_samples>
+          <max_samples_per_instance>200</max_samples_per_instance>
           <allocated_samples>100</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -68,8 +69,8 @@
     <data_reader profile_name="bench_reader" is_default_profile="true">
       <topic>
         <resourceLimitsQos>
-          <max_samples>1000</max_samples>
-          <max_samples_per_instance>1000</max_samples_per_instance>
+          <max_samples>200</max_samples>
+          <max_samples_per_instance>200</max_samples_per_instance>
           <allocated_samples>100</allocated_samples>
         </resourceLimitsQos>
       </topic>

@@ -10,7 +10,8 @@ from bench_wire.qos import bench_environment
 
 pytestmark = pytest.mark.ros
 
-N_SAMPLES = 1500   # more than the reader's history limit (1000, config/dds_profile.xml): the rest waits in the writer
+N_SAMPLES = 300   # more than the reader's history limit (200, config/dds_profile.xml): the rest waits in the writer;
+# fewer than the writer's and the reader's together (400), so publishing ends before the reader takes anything
 READER_PAUSE_S = 7.0   # longer than the old cap (5 s) on the flush at a normal end
 
 READER = f"""
@@ -53,9 +54,9 @@ os._exit(0)   # as a node process ends: what the reader has not acknowledged die
 
 
 def test_a_node_ends_only_once_a_slow_reader_has_its_whole_backlog():
-    """A reader that takes nothing for 7 s while 1500 samples are published: 1000 wait in its history, 500 in
-    the writer's. The writer ends (os._exit) right after ``flush_publishers``; the reader still gets all 1500,
-    in order. With the flush capped at 5 s (before 2026-12-23) the writer ended with 500 unacknowledged."""
+    """A reader that takes nothing for 7 s while 300 samples are published: 200 wait in its history, 100 in
+    the writer's. The writer ends (os._exit) right after ``flush_publishers``; the reader still gets all 300,
+    in order. With the flush capped at 5 s (before 2026-12-23) the writer ended with 100 unacknowledged."""
     env = bench_environment(dict(os.environ))   # the module's own domain (tests/conftest.py)
     reader = subprocess.Popen([sys.executable, "-c", READER], env=env, stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True)

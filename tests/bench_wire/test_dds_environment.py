@@ -56,9 +56,9 @@ def test_a_node_started_by_hand_gets_the_bench_environment():
     assert _mapped_shm(plain, "from bench_nodes.executables import entry\nentry('daq')\n") == []
 
 
-def test_a_keep_all_writer_waits_for_a_reader_2000_samples_behind():
-    """The bench's history limits (config/dds_profile.xml: 1000 samples per writer and per reader) bound how far
-    an observer can fall behind before the graph waits for it: a writer absorbs exactly 2000 samples into a
+def test_a_keep_all_writer_waits_for_a_reader_400_samples_behind():
+    """The bench's history limits (config/dds_profile.xml: 200 samples per writer and per reader) bound how far
+    an observer can fall behind before the graph waits for it: a writer absorbs exactly 400 samples into a
     reader that takes none (Fast DDS defaults: 10 000). Publishing retries for up to 5 s after a refusal, so
     the count does not depend on how fast the reader's acknowledgements come."""
     code = (
@@ -94,4 +94,4 @@ def test_a_keep_all_writer_waits_for_a_reader_2000_samples_behind():
     out = subprocess.run([sys.executable, "-c", f"CODE = {code!r}\n" + code], env=env, capture_output=True,
                          text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
-    assert int(out.stdout.strip().splitlines()[-1]) == 2000
+    assert int(out.stdout.strip().splitlines()[-1]) == 400
