@@ -17,11 +17,12 @@ also close on flushes (which follow wall time), so ``close()`` rewrites it in ca
 calls already were canonical.  The same topics and messages with the same times therefore give the same
 bytes, whatever the order in which they arrived and however the flushes fell.
 
-Memory: a writer keeps each chunk's index until ``close()`` writes the summary.  A live journal (periodic
-flushes, rewritten at close) is written without message indexes (``JOURNAL_INDEX_TYPES``), whose per-chunk
-offset of every channel is most of that memory (about 2.5 kB per chunk with 25 topics, a chunk per flush:
-a growth with the run's wall time); readers scan a chunk without them, and the canonical rewrite, which
-every journal gets, writes them.
+Memory: a writer keeps each chunk's index until ``close()`` writes the summary, a growth with the run's
+wall time in a live journal (periodic flushes, a chunk per flush, rewritten at close).  A journal is
+written without message indexes (``JOURNAL_INDEX_TYPES``), whose per-chunk offset of every channel was most
+of that memory (about 2.5 kB per chunk with 25 topics); readers scan a chunk without them, and the canonical
+rewrite, which every journal gets, writes them.  What is left of each chunk's index is kept packed, about
+80 bytes instead of 390 (``bench_bag.chunk_index``).
 """
 from __future__ import annotations
 
@@ -36,6 +37,7 @@ from mcap.reader import make_reader
 from mcap.writer import CompressionType, IndexType, Writer
 
 from bench_bag import format as fmt
+from bench_bag.chunk_index import pack_chunk_indexes
 from bench_bag import order as bag_order
 
 RUN_METADATA_NAME = "bench_run"
@@ -92,6 +94,8 @@ class BagWriter:
         self._journal = canonical and flush_period_s is not None   # a live file, rewritten at close
         self._mcap = Writer(self._file, chunk_size=chunk_size, compression=_COMPRESSION[compression],
                             index_types=JOURNAL_INDEX_TYPES if self._journal else IndexType.ALL)
+        if self._journal:
+            pack_chunk_indexes(self._mcap)
         self._mcap.start(profile=fmt.PROFILE, library=LIBRARY)
         if self.run_metadata:
             self._mcap.add_metadata(RUN_METADATA_NAME, self.run_metadata)
