@@ -86,7 +86,7 @@ def analyse_bag(bag: str | Path):
     cycle (``sim_core.second_law.plant_balance.engine_cycle_rows``)."""
     from rosbags.highlevel import AnyReader
 
-    from bench_wire import messages as msg_defs
+    from bench_bag.typestore import typestore
     from bench_wire import topics
     from sim_core.second_law.plant_balance import balance_from_terms, engine_cycle_rows
     from sim_core.second_law.transient import TransientAnalysis
@@ -95,7 +95,7 @@ def analyse_bag(bag: str | Path):
     out = TransientAnalysis()
     speed: list[tuple[int, float]] = []
     plant: list[dict] = []
-    with AnyReader([Path(bag)], default_typestore=msg_defs.rosbags_typestore()) as reader:
+    with AnyReader([Path(bag)], default_typestore=typestore()) as reader:
         conns = [c for c in reader.connections
                  if c.topic in index or c.topic in (topics.DAQ_CYCLE, topics.ANALYSER_PLANT_CYCLE)]
         for conn, _, raw in reader.messages(connections=conns):

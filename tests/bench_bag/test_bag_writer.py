@@ -12,6 +12,7 @@ from mcap_ros2.decoder import DecoderFactory
 
 from bench_bag import format as fmt
 from bench_bag.writer import BagWriter
+from bench_bag.typestore import typestore
 from bench_wire import messages as msg_defs
 
 NAMES = msg_defs.message_names()
@@ -49,7 +50,7 @@ def test_rosbags_anyreader_reads_every_topic_and_message(bag):
     from rosbags.highlevel import AnyReader
 
     path, items = bag
-    store = msg_defs.rosbags_typestore()
+    store = typestore()
     with AnyReader([path], default_typestore=store) as reader:
         assert {c.topic for c in reader.connections} == {topic_of(n) for n in NAMES}
         got = [(c.topic, bytes(raw), t) for c, t, raw in reader.messages()]

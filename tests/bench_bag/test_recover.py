@@ -17,6 +17,7 @@ from rclpy.qos import QoSProfile
 from bench_bag.reader import BagReader
 from bench_bag.recover import recover
 from bench_bag.writer import BagWriter
+from bench_bag.typestore import typestore
 from bench_wire import messages as msg_defs
 
 
@@ -135,7 +136,7 @@ def test_kill_9_of_the_recorder_then_recover_keeps_every_flushed_message(tmp_pat
     assert not (bag / "metadata.yaml").exists()
     report = recover(bag)
     assert not report["complete"]
-    store = msg_defs.rosbags_typestore()
+    store = typestore()
     with BagReader(bag) as reader:
         got = [store.deserialize_cdr(bytes(d), "bench_msgs/msg/ShaftState").header.block_index
                for _t, d, _l, _p in reader.messages()]

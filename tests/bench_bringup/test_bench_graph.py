@@ -13,7 +13,7 @@ import pytest
 import yaml
 from bench_up import ROOT, SCENARIO, bench, up_in_background, wait_for_status
 
-from bench_wire import messages as msg_defs
+from bench_bag.typestore import typestore
 from bench_wire import topics
 
 pytestmark = pytest.mark.ros
@@ -41,7 +41,7 @@ def test_bag_opens_with_rosbags_and_mcap_with_counts_of_metadata(bag):
                   topics.ANALYSER_RATES, topics.ANALYSER_CYCLE, topics.CLOCK):
         assert expected.get(topic, 0) > 0, topic
     counts = {}
-    with AnyReader([path], default_typestore=msg_defs.rosbags_typestore()) as reader:
+    with AnyReader([path], default_typestore=typestore()) as reader:
         for conn, _, raw in reader.messages():
             reader.deserialize(raw, conn.msgtype)
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
@@ -75,7 +75,7 @@ def _raw(path, wanted):
     from rosbags.highlevel import AnyReader
 
     out = {}
-    with AnyReader([path], default_typestore=msg_defs.rosbags_typestore()) as reader:
+    with AnyReader([path], default_typestore=typestore()) as reader:
         conns = [c for c in reader.connections if c.topic in wanted]
         for conn, _, raw in reader.messages(connections=conns):
             out.setdefault(conn.topic, []).append(bytes(raw))

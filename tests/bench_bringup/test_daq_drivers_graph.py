@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bench_wire import messages as msg_defs
+from bench_bag.typestore import typestore
 from bench_wire import topics
 
 pytestmark = pytest.mark.ros
@@ -28,7 +28,7 @@ def daq_messages(bag: Path):
     from rosbags.highlevel import AnyReader
 
     out = {topics.DAQ_TIME: [], topics.DAQ_CRANK: []}
-    with AnyReader([bag], default_typestore=msg_defs.rosbags_typestore()) as r:
+    with AnyReader([bag], default_typestore=typestore()) as r:
         conns = [c for c in r.connections if c.topic in out]
         for c, _, raw in r.messages(connections=conns):
             out[c.topic].append(r.deserialize(raw, c.msgtype))

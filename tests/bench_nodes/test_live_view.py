@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from foxglove_client import FoxgloveClient
 
-from bench_wire import messages as msg_defs
+from bench_bag.typestore import typestore
 from bench_wire import topics
 
 pytestmark = pytest.mark.ros
@@ -51,7 +51,7 @@ def test_a_foxglove_client_receives_decodable_bench_messages_while_the_graph_run
     got = {t: len(m) for t, m in client.messages.items()}
     assert all(n >= 5 for n in got.values()), (got, log[-2000:])
 
-    store = msg_defs.rosbags_typestore()
+    store = typestore()
     for topic, type_name in ((topics.SHAFT, "bench_msgs/msg/ShaftState"),
                              (topics.cylinder_state(1), "bench_msgs/msg/CylinderState")):
         ch = client.channels[topic]

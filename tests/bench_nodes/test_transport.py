@@ -11,6 +11,8 @@ from rclpy.action import ActionClient
 from rclpy.node import Node
 from sample_messages import fill, to_rosbags
 
+from bench_bag.typestore import typestore
+
 from bench_wire import messages as msg_defs
 
 pytestmark = pytest.mark.ros
@@ -39,7 +41,7 @@ def _spin_until(node, predicate, timeout_s=20.0):
 
 
 def test_every_message_type_crosses_processes_with_rosbags_bytes_and_hash(peer):
-    store = msg_defs.rosbags_typestore()
+    store = typestore()
     received = {}
     subs = []
     for name in msg_defs.message_names():

@@ -11,6 +11,7 @@ from bench_msgs.msg import AirPathState, BrakeState, CylinderState, InjectionCom
 from sample_messages import fill, to_rosbags
 
 from bench_wire import convert
+from bench_bag.typestore import typestore
 from bench_wire import messages as msg_defs
 from bench_wire.cdr import _walk_pads, canonical, compile_plan, decode_message, encode_message
 from bench_wire.codec import MessageCodec, RecordCodec
@@ -68,7 +69,7 @@ def _convert_msgs(record, msg_classes, header: Header, extra=None):
 
 
 def _rosbags_wire(msg) -> bytes:
-    store = msg_defs.rosbags_typestore()
+    store = typestore()
     name = f"bench_msgs/msg/{type(msg).__name__}"
     raw = bytes(store.serialize_cdr(to_rosbags(msg, store), name))
     return raw + bytes(-len(raw) % 4)

@@ -8,6 +8,8 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from sample_messages import fill, to_rosbags
 
+from bench_bag.typestore import typestore
+
 from bench_wire import messages as msg_defs
 
 MESSAGES = msg_defs.message_names()
@@ -22,7 +24,7 @@ def test_every_message_file_is_generated():
 @pytest.mark.parametrize("name", MESSAGES)
 @pytest.mark.parametrize("length", [0, 1, 4])
 def test_rosbags_bytes_read_back_identically_by_rclpy(name, length):
-    store = msg_defs.rosbags_typestore()
+    store = typestore()
     cls = msg_defs.rclpy_class(name)
     msg = fill(cls, seed=7, n=length)
     theirs = bytes(store.serialize_cdr(to_rosbags(msg, store), name))
@@ -34,6 +36,6 @@ def test_rosbags_bytes_read_back_identically_by_rclpy(name, length):
 
 @pytest.mark.parametrize("name", MESSAGES)
 def test_type_hash_equals_rosbags_rihs01(name):
-    store = msg_defs.rosbags_typestore()
+    store = typestore()
     assert msg_defs.generated_type_hash(name) == store.hash_rihs01(name)
     assert msg_defs.generated_type_hash(name).startswith("RIHS01_")

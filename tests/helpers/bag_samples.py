@@ -4,6 +4,7 @@ from __future__ import annotations
 from sample_messages import fill, to_rosbags
 
 from bench_bag import format as fmt
+from bench_bag.typestore import typestore
 from bench_wire import messages as msg_defs
 
 RUN_METADATA = {"scenario": "unit-test", "config_hash": "0123abcd", "git_revision": "deadbeef"}
@@ -24,7 +25,7 @@ def wire(store, name: str, msg) -> bytes:
 def messages(per_topic: int = 3, seed: int = 5):
     """[(topic, type, rclpy message, wire bytes, log_time_ns)] in write order: round robin over the
     types, log times strictly increasing (1 ms apart from a non-zero epoch)."""
-    store = msg_defs.rosbags_typestore()
+    store = typestore()
     out = []
     t = 1_700_000_000_000_000_000
     for k in range(per_topic):

@@ -9,7 +9,7 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
-from bench_wire import messages as msg_defs
+from bench_bag.typestore import typestore
 from bench_wire import topics
 
 CYCLE_COLUMNS = (("cycle", "cycle", "{:5d}"), ("speed_rpm", "rpm", "{:7.1f}"), ("torque_nm", "N m", "{:7.1f}"),
@@ -33,7 +33,7 @@ def read_topics(bag: Path, wanted: list[str]) -> dict[str, list]:
     from rosbags.highlevel import AnyReader
 
     out = defaultdict(list)
-    with AnyReader([Path(bag)], default_typestore=msg_defs.rosbags_typestore()) as reader:
+    with AnyReader([Path(bag)], default_typestore=typestore()) as reader:
         conns = [c for c in reader.connections if c.topic in wanted]
         for conn, _, raw in reader.messages(connections=conns):
             out[conn.topic].append(reader.deserialize(raw, conn.msgtype))

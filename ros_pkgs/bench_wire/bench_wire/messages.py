@@ -1,4 +1,5 @@
-"""The bench_msgs interface set as data: names, definitions, rclpy classes, a rosbags type store.
+"""The bench_msgs interface set as data: names, definitions, rclpy classes (the rosbags type store of the same
+messages, ROS-free: ``bench_bag.typestore``).
 
 Used by the recorder (schemas with their dependencies) and by the tests that check our generated
 interfaces against rosbags' independent implementation of CDR and RIHS01 type hashes.
@@ -8,7 +9,6 @@ from __future__ import annotations
 import importlib
 import json
 import sys
-from functools import lru_cache
 from pathlib import Path
 
 from sim_core.config import REPO_ROOT
@@ -60,16 +60,3 @@ def generated_type_hash(name: str) -> str:
         if entry["type_name"] == name:
             return entry["hash_string"]
     raise KeyError(name)
-
-
-@lru_cache(maxsize=1)
-def rosbags_typestore():
-    """A rosbags type store for ROS 2 Jazzy with every bench_msgs message registered from its .msg text."""
-    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-
-    store = get_typestore(Stores.ROS2_JAZZY)
-    types = {}
-    for name in message_names():
-        types.update(get_types_from_msg(definition(name), name))
-    store.register(types)
-    return store
