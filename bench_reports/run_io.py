@@ -24,6 +24,7 @@ import csv
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import yaml
@@ -31,6 +32,9 @@ import yaml
 from sim_core.config import to_dict
 from sim_core.run.plant import compact_channels
 from sim_core.run.provenance import git_revision
+
+if TYPE_CHECKING:
+    from sim_core.records import CylinderOutput
 
 SUMMARY_KEYS = ("speed_rpm", "torque_nm", "power_kw", "bmep_bar", "imep_bar", "fmep_bar", "bsfc_g_per_kwh",
                 "boost_bar", "exhaust_bar", "tc_speed_rpm", "compressor_pressure_ratio", "air_kg_s", "rack_mm",
@@ -162,7 +166,7 @@ def read_cycles(run_dir: str | Path, name: str = "cycles.csv") -> list[dict]:
     return rows
 
 
-def read_cylinder_records(run_dir: str | Path) -> dict[int, "CylinderOutput"]:
+def read_cylinder_records(run_dir: str | Path) -> dict[int, CylinderOutput]:
     """The recorded per-degree cylinder records of a run (``results.npz``), one CylinderOutput per cylinder
     spanning the recorded cycles (what ``sim_core.second_law.availability.analyse_run`` takes)."""
     from dataclasses import fields

@@ -335,7 +335,6 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out, 
     injection's K1 applies)."""
     nu = FUEL_STOICH_KG_PER_KG
     hf = FUEL_H_J_PER_KG
-    r_o2 = R_SPECIES_J_PER_KG_K[0]
     n_rpm = omega * 30.0 / math.pi
     k1 = np.zeros(NK)
     k2 = np.zeros(NK)
@@ -346,8 +345,6 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out, 
     hc = np.zeros(2)
     fb = np.zeros(2)
     fp = np.zeros(2)
-    x_exp = P[P_X]
-    m_exp = P[P_M]
     ncmd = cmds.shape[0]
     moc = LP.shape[0] > 0
     for d in range(n_deg):
