@@ -212,12 +212,38 @@ def test_bad_ramp_commands_are_refused_and_change_nothing(tmp_path):
         assert field in line, (field, line)
 
 
+def _kill_watching_the_shaft(pid: int, watch_s: float = 1.5, timeout_s: float = 120.0) -> int | None:
+    """SIGKILL ``pid`` once /shaft/state has been watched for ``watch_s`` (best effort: the watcher holds nothing
+    back); the newest shaft block this process received at least 1 s before the kill (None: none seen)."""
+    import rclpy
+    from bench_msgs.msg import ShaftState
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    rclpy.init()
+    node = Node("bench_test_shaft_watcher")
+    seen: list[tuple[float, int]] = []
+    node.create_subscription(ShaftState, topics.SHAFT, lambda m: seen.append((time.monotonic(), m.header.block_index)),
+                             QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT))
+    try:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline and not (seen and time.monotonic() - seen[0][0] >= watch_s):
+            rclpy.spin_once(node, timeout_sec=0.05)
+        killed_at = time.monotonic()
+        os.kill(pid, signal.SIGKILL)
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+    early = [block for t, block in seen if t <= killed_at - 1.0]
+    return max(early) if early else None
+
+
 def test_kill_of_a_physics_node_stops_the_others_naming_it(tmp_path):
     proc, bag_dir = _running_bench(tmp_path)
     run_dir = bag_dir.with_name(bag_dir.name + "_run")
     pid = int(subprocess.run(["pgrep", "-f", f"__node:=cylinder_3 .*{run_dir}"], capture_output=True,
                              text=True).stdout.split()[0])
-    os.kill(pid, signal.SIGKILL)
+    shaft_a_second_before = _kill_watching_the_shaft(pid)
     _, err = proc.communicate(timeout=300)
     partners = ["dyno", "turbocharger"]
     for name in partners:
@@ -234,8 +260,13 @@ def test_kill_of_a_physics_node_stops_the_others_naming_it(tmp_path):
     data = read_topics(bag_dir, [topics.SHAFT, topics.CYLINDERS[2], topics.CYLINDERS[0]])
     for topic, msgs in data.items():
         assert [m.header.block_index for m in msgs] == list(range(len(msgs))), topic
-    # the survivors could advance at most one block past the dead cylinder's last one
-    assert len(data[topics.SHAFT]) - len(data[topics.CYLINDERS[2]]) <= 1
+    # what the dead node published before its last second is in the bag: shaft block n needs cylinder block
+    # n - 1, so cylinder_3 had published blocks 0 .. n - 1 before this process saw shaft block n, a second or
+    # more before the kill (its very last samples may have reached only some readers: docs/reliability.md)
+    assert shaft_a_second_before is not None, "no /shaft/state block seen a second before the kill"
+    assert len(data[topics.CYLINDERS[2]]) >= shaft_a_second_before, (len(data[topics.CYLINDERS[2]]),
+                                                                      shaft_a_second_before)
+    assert len(data[topics.SHAFT]) > shaft_a_second_before
 
 
 def test_ctrl_c_stops_every_node_cleanly_and_closes_the_bag(tmp_path):
