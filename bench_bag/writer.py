@@ -37,8 +37,8 @@ from mcap.reader import make_reader
 from mcap.writer import CompressionType, IndexType, Writer
 
 from bench_bag import format as fmt
-from bench_bag.chunk_index import pack_chunk_indexes
 from bench_bag import order as bag_order
+from bench_bag.chunk_index import pack_chunk_indexes
 
 RUN_METADATA_NAME = "bench_run"
 LIBRARY = "virtual-test-bench bag_writer 1"

@@ -47,8 +47,9 @@
          before the writer waits for it: an observer slower than the graph (the analyser on a loaded machine)
          holds the graph back at that bound (measured: a writer absorbed 400 samples into a reader that took
          none; 10 000 with Fast DDS's default 5000 + 5000). A reader's sample pool keeps the largest backlog it
-         ever held, so the bound is also the most memory an observer's inputs take (the analyser: ~7 MB), and
-         it is reached early in a run instead of whenever the backlog first peaks (docs/reliability.md, "Soak").
+         ever held, so the bound is also the most memory an observer's inputs take (the analyser: ~7 MB,
+         estimated), and it is reached early in a run instead of whenever the backlog first peaks
+         (docs/reliability.md, "Soak").
          A lock-step reader is never more than a block or two behind. Keep-last endpoints deeper than 200 (the
          recorder's depth-1000 readers) still get their depth (rmw_fastrtps raises the limit). -->
     <data_writer profile_name="bench_writer" is_default_profile="true">
