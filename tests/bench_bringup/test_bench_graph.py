@@ -245,13 +245,17 @@ def test_kill_of_a_physics_node_stops_the_others_naming_it(tmp_path):
                              text=True).stdout.split()[0])
     shaft_a_second_before = _kill_watching_the_shaft(pid)
     _, err = proc.communicate(timeout=300)
-    partners = ["dyno", "turbocharger"]
-    for name in partners:
-        log = (run_dir / f"{name}.log").read_text()
-        assert "cylinder_3" in log and ("timeout" in log or "lost its publisher" in log), (name, log[-1500:])
+    logs = {name: (run_dir / f"{name}.log").read_text() for name in ("dyno", "turbocharger")}
+    for name, log in logs.items():
+        assert "timeout" in log or "lost its publisher" in log, (name, log[-1500:])
         assert re.search(r"\[ERROR\] \[\d+\.\d+\]", log), (name, log[-1500:])   # reported as an error
+    # a partner still waiting for the dead node names it; one whose input from it had arrived (a SIGKILL can cut
+    # a sample's delivery to some of its readers) waits for a partner that stopped because of it, and names that
+    assert any("cylinder_3" in log for log in logs.values()), {n: log[-1500:] for n, log in logs.items()}
+    for name, log in logs.items():
+        assert "cylinder_3" in log or any(other in log for other in logs if other != name), (name, log[-1500:])
     assert proc.returncode != 0
-    assert "cylinder_3" in err
+    assert "the first node to fail: cylinder_3" in err, err[-3000:]
     # every block recorded before the fault is in the bag, contiguous from the initial state
     rec = bench("recover", str(bag_dir))
     assert rec.returncode == 0, rec.stderr
