@@ -25,8 +25,10 @@ def add_arguments(p) -> None:
     p.add_argument("--map", required=True, help="channel map (config/labdata/*.yaml)")
     p.add_argument("--engine", help="engine config (default config/engine.yaml)")
     p.add_argument("--speed-rpm", type=float, help="engine speed (default: mean of the mapped speed_rpm)")
-    p.add_argument("--trapped-mass-mg", type=float, help="trapped mass per cylinder (default: from the mapped "
-                   "air_flow_kg_s and exhaust_manifold_t_k)")
+    p.add_argument("--trapped-mass-mg", type=float, help="trapped mass per cylinder (default: a gas-exchange "
+                   "analysis when the map has the cylinder's intake and exhaust port pressures cyl<i>_intake_p, "
+                   "cyl<i>_exhaust_p with intake_ and exhaust_manifold_t_k; else from air_flow_kg_s and "
+                   "exhaust_manifold_t_k, which ignores scavenging)")
     p.add_argument("--filter-deg", type=int, default=0, help="Savitzky-Golay window [samples] (default: none)")
     p.add_argument("--peg-bar", type=float, help="peg the trace to this pressure at IVC (default: absolute as read)")
     p.add_argument("--tdc-offset-deg", type=float, default=0.0, help="TDC offset of the lab's crank angle (lab = "
@@ -41,8 +43,9 @@ def run(args) -> int:
     summary = analyse_paths(args.lab, args.map, out, args.engine, args.speed_rpm, args.trapped_mass_mg,
                             args.filter_deg, args.peg_bar, args.tdc_offset_deg)
     for name, rows in summary["channels"].items():
-        print(f"{name} ({'with' if rows[0]['prechamber_pressure'] else 'without'} prechamber pressure; angles deg "
-              f"after firing TDC; % of burned fuel availability)")
+        print(f"{name} ({'with' if rows[0]['prechamber_pressure'] else 'without'} prechamber pressure; trapped mass: "
+              f"{rows[0]['trapped_mass_method'].replace('_', ' ')}; angles deg after firing TDC; % of burned fuel "
+              f"availability)")
         print(" ".join(f"{h:>7s}" for _, h, _ in COLUMNS))
         for r in rows:
             print(" ".join(fmt.format(r[k]).rjust(7) for k, _, fmt in COLUMNS))

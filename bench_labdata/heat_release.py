@@ -3,9 +3,11 @@ MFB 10/50/90, imep and the second-law terms that follow (docs/labdata.md §4 sta
 
 Closed system from IVC to EVO: the gas of both chambers (main, volume V_m(φ) of the slider crank, and the
 prechamber V_p when its pressure is given; without it the main pressure stands for both), with one mean
-temperature T = (p_m V_m + p_p V_p) / (m R(Y)). Trapped mass m at IVC = fresh air per cylinder and cycle
-(measured air flow / (n_cyl N/120)) + residual gas p V / (R T_exh) at EVC (the exhaust manifold
-temperature), unless given. Species masses start as air and change as fuel burns by the stoichiometry of
+temperature T = (p_m V_m + p_p V_p) / (m R(Y)). Trapped mass m at IVC, unless given: by the gas-exchange
+analysis of bench_labdata.gas_exchange when the cylinder's intake and exhaust port pressures are measured
+(iterated with this closed part for the mass at EVO); otherwise fresh air per cylinder and cycle (measured
+air flow / (n_cyl N/120)) + residual gas p V / (R T_exh) at EVC (the exhaust manifold temperature), which
+ignores the air blown through in the valve overlap and overstates m on a scavenged engine. Species masses start as air and change as fuel burns by the stoichiometry of
 sim_core.properties.thermo (C12H26), which also supplies u(T, Y) (NASA polynomials, formation included).
 Per degree the first law of the closed system
 
@@ -31,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bench_labdata import pressure
+from bench_labdata.channels import CrankChannel
 from bench_labdata.errors import LabDataError
 
 TDC_DEG = 180.0
@@ -46,6 +49,18 @@ class Conditions:
     exhaust_t_k: float | None = None
     filter_deg: int = 0
     peg_bar: float | None = None
+    intake_t_k: float | None = None
+
+
+@dataclass(frozen=True)
+class GasExchange:
+    """Measured pressures [bar] over the gas exchange before a cycle's IVC: increasing crank angles from EVO
+    of the cycle before (phi − 720) to IVC, the cylinder's (main chamber) and its intake and exhaust ports'."""
+
+    phi_deg: np.ndarray
+    cylinder_bar: np.ndarray
+    intake_bar: np.ndarray
+    exhaust_bar: np.ndarray
 
 
 def heat_params(engine_file):
@@ -56,13 +71,13 @@ def heat_params(engine_file):
     return EngineConfig.load(engine_file or CONFIG_DIR / "engine.yaml").heat_transfer
 
 
-def _prepare(phi, p_bar, cond: Conditions, ivc: float) -> np.ndarray:
+def _prepare(phi, p_bar, cond: Conditions, ivc: float, mode: str = "wrap") -> np.ndarray:
     p = np.asarray(p_bar, dtype=float).copy()
     if cond.filter_deg and cond.filter_deg > 3:
         from scipy.signal import savgol_filter
 
         w = int(cond.filter_deg) | 1
-        p = savgol_filter(p, w, 3, mode="wrap")
+        p = savgol_filter(p, w, 3, mode=mode)
     if cond.peg_bar is not None:
         sel = np.abs(phi - ivc) <= 2.0
         p += cond.peg_bar - p[sel].mean()
@@ -81,6 +96,29 @@ def trapped_mass_kg(cond: Conditions, geom, p_evc_pa: float) -> float:
     air = cond.air_flow_kg_s / (geom.n_cylinders * cond.speed_rpm / 120.0)
     v_evc = geom.main_volume(geom.evc_deg) + geom.prechamber_volume_m3
     return air + p_evc_pa * v_evc / (thermo.mix_r(AIR_Y) * cond.exhaust_t_k)
+
+
+def _gas_exchange_mass(ge: GasExchange, cond: Conditions, geom, m0: float, closed_pass, engine_file) -> float:
+    """The trapped mass iterated between the closed part (mass at EVO for a trapped mass) and the gas
+    exchange (trapped mass for a mass at EVO) until it changes by < 1e-5."""
+    from bench_labdata import gas_exchange
+
+    if cond.intake_t_k is None or cond.exhaust_t_k is None:
+        raise LabDataError("pressure analysis: the gas-exchange analysis needs the intake and the exhaust manifold "
+                           "temperatures (intake_manifold_t_k, exhaust_manifold_t_k)")
+    valves, lin = gas_exchange.valve_setup(engine_file)
+    p_cyl = _prepare(ge.phi_deg, ge.cylinder_bar, cond, geom.ivc_deg, mode="interp")
+    p_int, p_exh = np.asarray(ge.intake_bar, dtype=float) * 1e5, np.asarray(ge.exhaust_bar, dtype=float) * 1e5
+    for _ in range(8):
+        masses_evo = closed_pass(m0)
+        m_evo = float(masses_evo.sum())
+        m1 = gas_exchange.trapped_mass_kg(ge.phi_deg, p_cyl, p_int, p_exh, cond.intake_t_k, cond.exhaust_t_k, m_evo,
+                                          masses_evo / m_evo, geom, valves, cond.speed_rpm, lin)
+        converged = abs(m1 - m0) < 1e-5 * m0
+        m0 = m1
+        if converged:
+            return m0
+    raise LabDataError(f"pressure analysis: the gas-exchange trapped mass did not converge (last {m0 * 1e6:.1f} mg)")
 
 
 def _wall_heat_w(p_m, p_p, t, y, phi, geom, ht, omega, radiating: bool, with_pre: bool) -> float:
@@ -137,8 +175,10 @@ def _first_law(phi, pm, pp, vm, vp, m0, geom, ht, omega, rad_from_deg, with_pre)
     return dm, qw, t, masses
 
 
-def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_bar=None, engine_file=None) -> dict:
-    """The analysis of one cycle (phi in [0, 720) at 1 degCA, pressures in bar)."""
+def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_bar=None, engine_file=None,
+                  gas_exchange: GasExchange | None = None) -> dict:
+    """The analysis of one cycle (phi in [0, 720) at 1 degCA, pressures in bar); with ``gas_exchange`` (and
+    no given trapped mass) the trapped mass comes from the gas-exchange analysis."""
     from sim_core.properties import thermo
     from sim_core.second_law.terms import (
         DeadState,
@@ -161,9 +201,19 @@ def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_b
     vm = pressure.main_volume_m3(ph, geom)
     vp = np.full_like(vm, geom.prechamber_volume_m3)
     evc_p = float(np.interp(geom.evc_deg, phi, pm_all))
-    m0 = trapped_mass_kg(cond, geom, evc_p)
     omega = cond.speed_rpm * math.pi / 30.0
     with_pre = geom.prechamber_volume_m3 > 0.0     # its walls lose heat whether or not its pressure is measured
+    if cond.trapped_mass_kg is not None or gas_exchange is None:
+        m0, method = trapped_mass_kg(cond, geom, evc_p), ("given" if cond.trapped_mass_kg is not None else "air_flow")
+    else:
+        from sim_core.cylinder.cylinder import AIR_Y
+        from sim_core.properties import thermo
+
+        t_in = cond.intake_t_k if cond.intake_t_k is not None else 300.0
+        guess = pm[0] * (vm[0] + vp[0]) / (thermo.mix_r(AIR_Y) * t_in)     # start: the charge at intake temperature
+        m0 = _gas_exchange_mass(gas_exchange, cond, geom, guess, lambda m: _first_law(
+            ph, pm, pp, vm, vp, m, geom, ht, omega, np.inf, with_pre)[3][-1], engine_file)
+        method = "gas_exchange"
     dm, qw, t, masses = _first_law(ph, pm, pp, vm, vp, m0, geom, ht, omega, np.inf, with_pre)
     mfb1 = _mfb(ph, np.cumsum(dm), (0.01,))["mfb1_deg"] + TDC_DEG
     dm, qw, t, masses = _first_law(ph, pm, pp, vm, vp, m0, geom, ht, omega, mfb1, with_pre)
@@ -181,7 +231,8 @@ def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_b
     i_comb = float(np.sum(combustion_irreversibility_estimate(dm[k_min + 1:k_max + 1], t[k_min + 1:k_max + 1], dead, a_fch)))
     i_total = a_fuel + float(a_charge[0] - a_charge[1]) - work - a_heat
     pct = (lambda x: 100.0 * x / a_fuel) if a_fuel > 0 else (lambda x: float("nan"))
-    return {**metrics, **_mfb(ph, cum), "trapped_mass_mg": m0 * 1e6, "burned_fuel_mg": burned * 1e6,
+    return {**metrics, **_mfb(ph, cum), "trapped_mass_mg": m0 * 1e6, "trapped_mass_method": method,
+            "burned_fuel_mg": burned * 1e6,
             "heat_release_j": burned * thermo.LHV_J_PER_KG, "wall_heat_j": float(qw.sum()),
             "closed_work_j": work, "t_max_k": float(t.max()), "t_max_angle_deg": float(ph[int(np.argmax(t))] - TDC_DEG),
             "work_pct": pct(work), "heat_loss_availability_pct": pct(a_heat),
@@ -190,11 +241,27 @@ def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_b
             "_curves": {"phi_deg": ph, "mfb": (cum - cum[k_min]) / burned if burned > 0 else cum * 0, "t_k": t}}
 
 
-def analyse_cycle_pair(phi, p_main_bar, pre, cond: Conditions, geom, ht) -> dict:
+def analyse_cycle_pair(phi, p_main_bar, pre, cond: Conditions, geom, ht, gas_exchange=None, engine_file=None) -> dict:
     """``analyse_cycle`` of one main-chamber cycle with the prechamber's (``(phi, p_bar)`` or None) interpolated
     onto its angles; ``prechamber_pressure`` says which was used."""
     pp = None if pre is None else np.interp(phi, pre[0], pre[1])
-    return {"prechamber_pressure": pp is not None, **analyse_cycle(phi, p_main_bar, cond, geom, ht, pp)}
+    return {"prechamber_pressure": pp is not None,
+            **analyse_cycle(phi, p_main_bar, cond, geom, ht, pp, engine_file, gas_exchange)}
+
+
+def gas_exchange_of(main: CrankChannel, intake: CrankChannel, exhaust: CrankChannel, c: int, geom,
+                    cycles: set) -> GasExchange | None:
+    """The gas exchange before IVC of cycle ``c`` (``GasExchange``): EVO onwards of cycle c − 1 and cycle c up
+    to IVC, the port pressures interpolated onto the cylinder's angles. Cycle c − 1 not complete in all
+    three channels (``cycles``): cycle c's own exhaust and intake strokes stand for it (steady running)."""
+    prev = c - 1 if c - 1 in cycles else c
+    parts = []
+    for cyc, keep, shift in ((prev, lambda a: a >= geom.evo_deg, -720.0), (c, lambda a: a <= geom.ivc_deg, 0.0)):
+        phi, p = main.of_cycle(cyc)
+        sel = keep(phi)
+        parts.append((phi[sel] + shift, p[sel], np.interp(phi[sel], *intake.of_cycle(cyc)),
+                      np.interp(phi[sel], *exhaust.of_cycle(cyc))))
+    return GasExchange(*(np.concatenate([a[j] for a in parts]) for j in range(4)))
 
 
 def _mfb(phi, cum, fractions=(0.1, 0.5, 0.9)) -> dict[str, float]:
@@ -241,15 +308,19 @@ def analyse_paths(lab, map, out=None, engine_file=None, speed_rpm=None, trapped_
     if speed is None:
         raise LabDataError("pressure analysis: no engine speed (map a speed_rpm channel or give --speed-rpm)")
     cond = Conditions(speed, None if trapped_mass_mg is None else trapped_mass_mg * 1e-6, mean_of("air_flow_kg_s"),
-                      mean_of("exhaust_manifold_t_k"), filter_deg, peg_bar)
+                      mean_of("exhaust_manifold_t_k"), filter_deg, peg_bar, mean_of("intake_manifold_t_k"))
     geom, ht = pressure.geometry(engine_file), heat_params(engine_file)
     results, curves = {}, {}
     for name in mains:
         ch, pre = m.crank[name], m.crank.get(name.replace("_main_", "_pre_"))
+        ports = [m.crank.get(name.replace("_main_", f"_{port}_")) for port in ("intake", "exhaust")]
+        with_ports = set(complete_cycles(ch)).intersection(*(complete_cycles(p) for p in ports)) \
+            if None not in ports else set()
         rows = []
         for c in complete_cycles(ch):
+            ge = gas_exchange_of(ch, *ports, c, geom, with_ports) if c in with_ports else None
             r = analyse_cycle_pair(*ch.of_cycle(c), pre.of_cycle(c) if pre is not None and c in complete_cycles(pre)
-                                   else None, cond, geom, ht)
+                                   else None, cond, geom, ht, ge, engine_file)
             curves[(name, c)] = r.pop("_curves")
             rows.append({"cycle": c, **r})
         if not rows:
@@ -257,6 +328,7 @@ def analyse_paths(lab, map, out=None, engine_file=None, speed_rpm=None, trapped_
         results[name] = rows
     summary = {"conditions": {"speed_rpm": cond.speed_rpm, "trapped_mass_kg": cond.trapped_mass_kg,
                               "air_flow_kg_s": cond.air_flow_kg_s, "exhaust_t_k": cond.exhaust_t_k,
+                              "intake_t_k": cond.intake_t_k,
                               "filter_deg": filter_deg, "peg_bar": peg_bar, "tdc_offset_deg": tdc_offset_deg}, "channels": results}
     if out is not None:
         out = Path(out)

@@ -44,14 +44,17 @@ def crossing_deg(phi: np.ndarray, y: np.ndarray, level: float) -> float:
 
 
 def peak(phi: np.ndarray, y: np.ndarray) -> tuple[float, float]:
-    """(max, angle of max) with a parabola through the largest sample and its neighbours."""
+    """(max, angle of max) of the parabola through the largest sample and its neighbours, wherever they lie (a
+    dropped sample beside the peak leaves them unevenly spaced; the largest sample itself when it is the first
+    or last, or the three are not concave)."""
     k = int(np.argmax(y))
-    if 0 < k < len(y) - 1 and phi[k + 1] - phi[k] == phi[k] - phi[k - 1]:
-        y0, y1, y2 = y[k - 1], y[k], y[k + 1]
-        den = y0 - 2 * y1 + y2
-        if den < 0:
-            d = 0.5 * (y0 - y2) / den
-            return float(y1 - 0.25 * (y0 - y2) * d), float(phi[k] + d * (phi[k + 1] - phi[k]))
+    if 0 < k < len(y) - 1:
+        (x0, x1, x2), (y0, y1, y2) = phi[k - 1:k + 2], y[k - 1:k + 2]
+        s01, s12 = (y1 - y0) / (x1 - x0), (y2 - y1) / (x2 - x1)
+        a = (s12 - s01) / (x2 - x0)                 # y = y0 + (x - x0) (s01 + a (x - x1))
+        if a < 0:
+            xv = 0.5 * (x0 + x1 - s01 / a)
+            return float(y0 + (xv - x0) * (s01 + a * (xv - x1))), float(xv)
     return float(y[k]), float(phi[k])
 
 

@@ -80,8 +80,6 @@ def test_tdc_offset_noise_and_pressure_metrics(run_dir, lab_files, tmp_path, kin
     assert abs(err["imep_bar"]) < 0.05 and 0.0 < err["pmax_bar"] < 3 * P_NOISE_BAR, err   # noise lifts the peak
 
 
-@pytest.mark.xfail(strict=True, reason="with issue 11's engine a TDC-corrected cycle's pmax differs by 0.088 bar (bound "
-                   "0.05) after the fit; open under issue 14")
 def test_without_noise_the_tdc_corrected_metrics_agree(run_dir, lab_files, tmp_path):
     """Only a TDC offset (and dropped samples): after the fit, every per-cycle metric is the bench's."""
     tr = run_trace(run_dir)

@@ -1,0 +1,67 @@
+"""bench_labdata.gas_exchange: the trapped mass from measured cylinder and port pressures, against the plant's
+own cylinder mass at IVC (the plant integrates the same valve law on its own sub-steps, with crank-resolved
+manifold temperatures and species; the analysis sees 1 degCA pressures and mean temperatures only)."""
+import numpy as np
+import pytest
+
+from bench_labdata import gas_exchange, pressure
+from bench_labdata.errors import LabDataError
+
+
+@pytest.fixture(scope="module")
+def exchange(steady_dir):
+    """The plant's last gas exchange of cylinder 1, EVO of one cycle to IVC of the next, and its masses."""
+    with np.load(steady_dir / "results.npz") as z:
+        phi, cyc = z["cyl1.crank_angle_deg"], z["cyl1.cycle"]
+        full = [c for c in np.unique(cyc) if np.sum(cyc == c) >= 720]
+        c0 = full[-2]
+        idx = np.nonzero((cyc == c0) | (cyc == c0 + 1))[0]
+        unwrapped = np.mod(phi[idx], 720.0) + 720.0 * (cyc[idx] - c0)
+        idx = idx[np.argsort(unwrapped)]
+        unwrapped = np.sort(unwrapped)
+        geom = pressure.geometry()
+        keep = (unwrapped >= geom.evo_deg) & (unwrapped <= geom.ivc_deg + 720.0)
+        idx, unwrapped = idx[keep], unwrapped[keep]
+        mass = z["cyl1.main_mass_kg"][idx].sum(axis=1) + z["cyl1.pre_mass_kg"][idx].sum(axis=1)
+        y_evo = (z["cyl1.main_mass_kg"][idx[0]] + z["cyl1.pre_mass_kg"][idx[0]]) / mass[0]
+        return {"phi": unwrapped, "p": z["cyl1.main_p_pa"][idx], "pi": z["air.intake_p_pa"][idx],
+                "pe": z["air.exhaust_p_pa"][idx], "ti": float(z["air.intake_t_k"].mean()),
+                "te": float(z["air.exhaust_t_k"].mean()), "speed_rpm": float(z["shaft.speed_rad_s"].mean()) * 30 / np.pi,
+                "m_evo": mass[0], "m_ivc": mass[-1], "y_evo": y_evo, "geom": geom}
+
+
+def _trapped(e, m_evo, sel=slice(None)):
+    valves, lin = gas_exchange.valve_setup()
+    return gas_exchange.trapped_mass_kg(e["phi"][sel], e["p"][sel], e["pi"][sel], e["pe"][sel], e["ti"], e["te"],
+                                        m_evo, e["y_evo"], e["geom"], valves, e["speed_rpm"], lin)
+
+
+def test_the_plants_trapped_mass_from_its_pressures(exchange):
+    got = _trapped(exchange, exchange["m_evo"])
+    print(f"\ntrapped mass {got * 1e6:.1f} mg, plant {exchange['m_ivc'] * 1e6:.1f} mg "
+          f"(at EVO {exchange['m_evo'] * 1e6:.1f} mg)")
+    assert got == pytest.approx(exchange["m_ivc"], rel=0.005)
+
+
+def test_the_mass_at_evo_matters_little(exchange):
+    """A 20 % error in the start value moves the trapped mass by under 1 %: the manifolds set what the
+    cylinder holds at EVC, which is why the closed-part iteration converges."""
+    lo, hi = (_trapped(exchange, f * exchange["m_evo"]) for f in (0.8, 1.2))
+    assert abs(lo / exchange["m_ivc"] - 1.0) < 0.01 and abs(hi / exchange["m_ivc"] - 1.0) < 0.01
+    assert lo < hi
+
+
+def test_with_both_valves_closed_the_mass_is_kept(exchange):
+    """Compression and expansion, clear of the lash ramps outside the valve timing: no flow at all."""
+    geom = exchange["geom"]
+    valves, lin = gas_exchange.valve_setup()
+    phi = np.arange(geom.ivc_deg + valves.ramp_deg + 1.0, geom.evo_deg - valves.ramp_deg - 1.0)
+    p = np.full_like(phi, 5e5)
+    got = gas_exchange.trapped_mass_kg(phi, p, p * 0.3, p * 0.3, 300.0, 800.0, 3.0e-3, exchange["y_evo"], geom,
+                                       valves, 1200.0, lin)
+    assert got == 3.0e-3
+
+
+def test_angles_that_do_not_increase_are_refused(exchange):
+    with pytest.raises(LabDataError, match="increasing crank angles"):
+        _trapped(exchange, exchange["m_evo"], slice(None, None, -1))
