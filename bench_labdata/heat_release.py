@@ -7,8 +7,9 @@ temperature T = (p_m V_m + p_p V_p) / (m R(Y)). Trapped mass m at IVC, unless gi
 analysis of bench_labdata.gas_exchange when the cylinder's intake and exhaust port pressures are measured
 (iterated with this closed part for the mass at EVO); otherwise fresh air per cylinder and cycle (measured
 air flow / (n_cyl N/120)) + residual gas p V / (R T_exh) at EVC (the exhaust manifold temperature), which
-ignores the air blown through in the valve overlap and overstates m on a scavenged engine. Species masses start as air and change as fuel burns by the stoichiometry of
-sim_core.properties.thermo (C12H26), which also supplies u(T, Y) (NASA polynomials, formation included).
+ignores the air blown through in the valve overlap and overstates m on a scavenged engine. Species masses
+start as air and change as fuel burns by the stoichiometry of sim_core.properties.thermo (C12H26), which
+also supplies u(T, Y) (NASA polynomials, formation included).
 Per degree the first law of the closed system
 
     U(T_k+1, M_k+1) − U(T_k, M_k) = h_f Δm_fb − p̄_m ΔV_m − ΔQ_w,      M_k+1 = M_k + ν Δm_fb
@@ -71,17 +72,28 @@ def heat_params(engine_file):
     return EngineConfig.load(engine_file or CONFIG_DIR / "engine.yaml").heat_transfer
 
 
-def _prepare(phi, p_bar, cond: Conditions, ivc: float, mode: str = "wrap") -> np.ndarray:
+def _prepare(phi, p_bar, cond: Conditions, ivc: float, mode: str = "wrap", peg_shift_bar=None) -> np.ndarray:
+    """The trace filtered and pegged, in Pa; ``peg_shift_bar`` (else computed from this trace) is the shift."""
+    p = _filtered(p_bar, cond, mode)
+    if cond.peg_bar is not None:
+        p += _peg_shift_bar(phi, p, cond, ivc) if peg_shift_bar is None else peg_shift_bar
+    return p * 1e5
+
+
+def _filtered(p_bar, cond: Conditions, mode: str) -> np.ndarray:
     p = np.asarray(p_bar, dtype=float).copy()
     if cond.filter_deg and cond.filter_deg > 3:
         from scipy.signal import savgol_filter
 
-        w = int(cond.filter_deg) | 1
-        p = savgol_filter(p, w, 3, mode=mode)
-    if cond.peg_bar is not None:
-        sel = np.abs(phi - ivc) <= 2.0
-        p += cond.peg_bar - p[sel].mean()
-    return p * 1e5
+        p = savgol_filter(p, int(cond.filter_deg) | 1, 3, mode=mode)
+    return p
+
+
+def _peg_shift_bar(phi, p_bar, cond: Conditions, ivc: float) -> float:
+    """The shift that makes the mean over IVC ± 2 degCA equal ``peg_bar`` (0 without pegging)."""
+    if cond.peg_bar is None:
+        return 0.0
+    return float(cond.peg_bar - p_bar[np.abs(phi - ivc) <= 2.0].mean())
 
 
 def trapped_mass_kg(cond: Conditions, geom, p_evc_pa: float) -> float:
@@ -98,16 +110,18 @@ def trapped_mass_kg(cond: Conditions, geom, p_evc_pa: float) -> float:
     return air + p_evc_pa * v_evc / (thermo.mix_r(AIR_Y) * cond.exhaust_t_k)
 
 
-def _gas_exchange_mass(ge: GasExchange, cond: Conditions, geom, m0: float, closed_pass, engine_file) -> float:
+def _gas_exchange_mass(ge: GasExchange, cond: Conditions, geom, m0: float, closed_pass, engine_file,
+                       peg_shift_bar: float) -> float:
     """The trapped mass iterated between the closed part (mass at EVO for a trapped mass) and the gas
-    exchange (trapped mass for a mass at EVO) until it changes by < 1e-5."""
+    exchange (trapped mass for a mass at EVO) until it changes by < 1e-5; the cylinder trace pegged by the
+    cycle's own shift."""
     from bench_labdata import gas_exchange
 
     if cond.intake_t_k is None or cond.exhaust_t_k is None:
         raise LabDataError("pressure analysis: the gas-exchange analysis needs the intake and the exhaust manifold "
                            "temperatures (intake_manifold_t_k, exhaust_manifold_t_k)")
     valves, lin = gas_exchange.valve_setup(engine_file)
-    p_cyl = _prepare(ge.phi_deg, ge.cylinder_bar, cond, geom.ivc_deg, mode="interp")
+    p_cyl = _prepare(ge.phi_deg, ge.cylinder_bar, cond, geom.ivc_deg, "interp", peg_shift_bar)
     p_int, p_exh = np.asarray(ge.intake_bar, dtype=float) * 1e5, np.asarray(ge.exhaust_bar, dtype=float) * 1e5
     for _ in range(8):
         masses_evo = closed_pass(m0)
@@ -191,7 +205,8 @@ def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_b
     ht = ht or heat_params(engine_file)
     phi = np.asarray(phi, dtype=float)
     ivc, evo = geom.ivc_deg, geom.evo_deg
-    pm_all = _prepare(phi, p_main_bar, cond, ivc)
+    peg_shift = _peg_shift_bar(phi, _filtered(p_main_bar, cond, "wrap"), cond, ivc)
+    pm_all = _prepare(phi, p_main_bar, cond, ivc, peg_shift_bar=peg_shift)
     pp_all = _prepare(phi, p_pre_bar, cond, ivc) if p_pre_bar is not None else pm_all
     metrics = pressure.cycle_metrics(phi, pm_all * 1e-5, geom)
     sel = (phi >= ivc) & (phi <= evo)
@@ -207,12 +222,11 @@ def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_b
         m0, method = trapped_mass_kg(cond, geom, evc_p), ("given" if cond.trapped_mass_kg is not None else "air_flow")
     else:
         from sim_core.cylinder.cylinder import AIR_Y
-        from sim_core.properties import thermo
 
         t_in = cond.intake_t_k if cond.intake_t_k is not None else 300.0
         guess = pm[0] * (vm[0] + vp[0]) / (thermo.mix_r(AIR_Y) * t_in)     # start: the charge at intake temperature
         m0 = _gas_exchange_mass(gas_exchange, cond, geom, guess, lambda m: _first_law(
-            ph, pm, pp, vm, vp, m, geom, ht, omega, np.inf, with_pre)[3][-1], engine_file)
+            ph, pm, pp, vm, vp, m, geom, ht, omega, np.inf, with_pre)[3][-1], engine_file, peg_shift)
         method = "gas_exchange"
     dm, qw, t, masses = _first_law(ph, pm, pp, vm, vp, m0, geom, ht, omega, np.inf, with_pre)
     mfb1 = _mfb(ph, np.cumsum(dm), (0.01,))["mfb1_deg"] + TDC_DEG
