@@ -17,6 +17,7 @@ from bench_bag.typestore import typestore
 from bench_wire import topics
 
 pytestmark = pytest.mark.ros
+START_S, STALL_S = 300.0, 120.0   # no first / next message for this long: the producer has stopped, not slowed
 
 
 @pytest.fixture(scope="module")
@@ -104,10 +105,16 @@ def test_replay_through_a_fresh_analyser_reproduces_the_recorded_availability(ba
         play = subprocess.Popen([sys.executable, "-m", "bench", "replay", str(path), "--rate", "0",
                                  "--wait-for-subscribers", "60", "--topics", *topics.CYLINDERS], cwd=ROOT,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        deadline = time.monotonic() + 300
-        done = lambda: all(len(got[t]) >= len(want[t]) for t in want)  # noqa: E731
-        while not done() and time.monotonic() < deadline:
+        # the analyser's pace on a loaded machine has no wall-clock bound (a run of the loops beside other
+        # work took > 300 s here): wait while its output keeps coming; give up after START_S without a first
+        # message (start-up, discovery) or STALL_S without a next one
+        count = lambda: sum(len(v) for v in got.values())  # noqa: E731
+        last, last_change = count(), time.monotonic()
+        while any(len(got[t]) < len(want[t]) for t in want) and \
+                time.monotonic() - last_change < (STALL_S if last else START_S):
             rclpy.spin_once(node, timeout_sec=0.1)
+            if count() != last:
+                last, last_change = count(), time.monotonic()
         _, perr = play.communicate(timeout=120)
         assert play.returncode == 0, perr[-2000:]
     finally:
