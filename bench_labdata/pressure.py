@@ -69,14 +69,21 @@ def apparent_heat_release(phi, p_pa, v_m3, gamma: float = GAMMA) -> np.ndarray:
 def mfb_angles(phi, q, fractions=(0.1, 0.5, 0.9), tail_deg: float = 0.0) -> dict[str, float]:
     """Angles [deg aTDC] where the heat release ``q`` (cumulative) reaches each fraction of its rise from the
     minimum before its peak to its end: its peak, or (``tail_deg`` > 0) its mean over the last ``tail_deg``
-    degrees, which a noisy trace's random walk does not lift as it lifts the peak."""
+    degrees, which a noisy trace's random walk does not lift as it lifts the peak.
+
+    Between that minimum and the peak the crossings are taken on the best non-decreasing fit of ``q`` (isotonic
+    least squares), which is ``q`` itself where ``q`` rises monotonically. On a noisy trace it keeps a spike
+    of early compression, where the noise of V·dp is largest, from passing for the start of combustion."""
+    from scipy.optimize import isotonic_regression
+
     k_max = int(np.argmax(q))
     k_min = int(np.argmin(q[:k_max + 1]))
     end = q[k_max] if tail_deg <= 0 else float(np.mean(q[phi >= phi[-1] - tail_deg]))
-    rise = end - q[k_min]
+    rising = isotonic_regression(q[k_min:k_max + 1]).x
+    rise = end - rising[0]
     out = {}
     for f in fractions:
-        a = crossing_deg(phi[k_min:k_max + 1], q[k_min:k_max + 1], q[k_min] + f * rise) if rise > 0 else float("nan")
+        a = crossing_deg(phi[k_min:k_max + 1], rising, rising[0] + f * rise) if rise > 0 else float("nan")
         out[f"mfb{int(round(f * 100))}_deg"] = a - TDC_DEG
     return out
 
