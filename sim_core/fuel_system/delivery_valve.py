@@ -9,7 +9,7 @@ The retraction collar seals in its guide for y < y_r: fuel passes only for y > y
 C_d π d_v (y − y_r) (capped at the holder passage area).  While the valve moves, its collar displaces A_v
 dy out of the delivery chamber into the pump chamber, so closing from y_r to the seat *retracts* the volume
 A_v y_r from the sealed line and lowers its residual pressure by ≈ K A_v y_r / V_line.  Integration:
-semi-implicit Euler per line step (velocity from the new force, then position), stops applied after.
+semi-implicit Euler per line step (sim_core.fuel_system.spring_mass), stops applied after.
 """
 from __future__ import annotations
 
@@ -17,21 +17,13 @@ import math
 
 from numba import njit
 
+from sim_core.fuel_system.spring_mass import stop_limited_step
+
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def valve_step(y, v, p_up, p_dn, dt, a_guide, mass, preload, rate, damping, y_max):
-    """One step of the valve's motion; returns the new (y, ẏ)."""
-    force = (p_up - p_dn) * a_guide - preload - rate * y
-    if y <= 0.0 and force <= 0.0 and v <= 0.0:
-        return 0.0, 0.0
-    # damping implicit in the velocity (stable for any dt)
-    v = (v + dt * force / mass) / (1.0 + dt * damping / mass)
-    y = y + dt * v
-    if y <= 0.0:
-        return 0.0, 0.0
-    if y >= y_max:
-        return y_max, 0.0
-    return y, v
+    """One step of the valve's motion (``spring_mass.stop_limited_step``); returns the new (y, ẏ)."""
+    return stop_limited_step(y, v, (p_up - p_dn) * a_guide - preload - rate * y, dt, mass, damping, y_max)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})

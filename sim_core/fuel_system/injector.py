@@ -22,6 +22,7 @@ import math
 from numba import njit
 
 from sim_core.fuel_system.fuel_properties import density, implicit_flux, orifice_flow
+from sim_core.fuel_system.spring_mass import stop_limited_step
 
 P_ATM_PA = 1.01325e5
 
@@ -34,17 +35,9 @@ def needle_preload(p_open, a_guide, a_seat):
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def needle_step(x, v, p_ch, p_sac, dt, a_guide, a_seat, mass, preload, rate, damping, x_max):
-    """One step of the needle's motion; returns the new (x, ẋ)."""
+    """One step of the needle's motion (``spring_mass.stop_limited_step``); returns the new (x, ẋ)."""
     force = p_ch * (a_guide - a_seat) + p_sac * a_seat - preload - rate * x
-    if x <= 0.0 and force <= 0.0 and v <= 0.0:
-        return 0.0, 0.0
-    v = (v + dt * force / mass) / (1.0 + dt * damping / mass)
-    x = x + dt * v
-    if x <= 0.0:
-        return 0.0, 0.0
-    if x >= x_max:
-        return x_max, 0.0
-    return x, v
+    return stop_limited_step(x, v, force, dt, mass, damping, x_max)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
