@@ -71,26 +71,19 @@ def test_a_pegged_trace_gives_the_unshifted_analysis(steady_dir):
     """A cylinder trace 0.3 bar off, pegged back at IVC: the gas exchange gets the cycle's own shift, so the
     trapped mass and the burned fuel are those of the true trace."""
     from bench_labdata import heat_release as hr
+    from bench_labdata.channels import CrankChannel
 
     with np.load(steady_dir / "results.npz") as z:
-        phi, cyc = z["cyl1.crank_angle_deg"], z["cyl1.cycle"]
+        phi, cyc = np.mod(z["cyl1.crank_angle_deg"], 720.0), z["cyl1.cycle"]
+        chans = [CrankChannel(k, "bar", cyc, phi, z[k] / 1e5)
+                 for k in ("cyl1.main_p_pa", "air.intake_p_pa", "air.exhaust_p_pa")]
         c = [c for c in np.unique(cyc) if np.sum(cyc == c) >= 720][-1]
-
-        def of(cc, key):
-            s = cyc == cc
-            o = np.argsort(np.mod(phi[s], 720.0))
-            return np.mod(phi[s], 720.0)[o], z[key][s][o] / 1e5
-
-        geom = pressure.geometry()
-        parts = []
-        for cc, shift, keep in ((c - 1, -720.0, lambda a: a >= geom.evo_deg), (c, 0.0, lambda a: a <= geom.ivc_deg)):
-            a, p = of(cc, "cyl1.main_p_pa")
-            k = keep(a)
-            parts.append((a[k] + shift, p[k], of(cc, "air.intake_p_pa")[1][k], of(cc, "air.exhaust_p_pa")[1][k]))
-        ph, p = of(c, "cyl1.main_p_pa")
         speed = float(z["shaft.speed_rad_s"].mean()) * 30 / np.pi
         temps = float(z["air.exhaust_t_k"].mean()), float(z["air.intake_t_k"].mean())
-    ge = [np.concatenate([q[j] for q in parts]) for j in range(4)]
+    geom = pressure.geometry()
+    g = hr.gas_exchange_of(*chans, c, geom, {c - 1, c})
+    ge = [g.phi_deg, g.cylinder_bar, g.intake_bar, g.exhaust_bar]
+    ph, p = chans[0].of_cycle(c)
     true = hr.analyse_cycle(ph, p, hr.Conditions(speed, None, None, temps[0], intake_t_k=temps[1]), geom,
                             gas_exchange=hr.GasExchange(*ge))
     peg = float(p[np.abs(ph - geom.ivc_deg) <= 2.0].mean())
