@@ -29,7 +29,6 @@ import functools
 import math
 import signal
 import sys
-import threading
 
 import numpy as np
 import rclpy
@@ -41,6 +40,7 @@ from bench_bag import order as bag_order
 from bench_nodes import parameters
 from bench_nodes.child_process import stop_process  # noqa: F401 (bench up / replay stop the live view with it)
 from bench_nodes.lockstep import make_executor
+from bench_nodes.stop_flag import StopFlag
 from bench_wire import topics
 
 DEFAULT_PORT = 8765
@@ -266,7 +266,7 @@ def main(argv=None) -> int:
 
     os.nice(NICE)
     rclpy.init(args=["live_view", *(sys.argv[1:] if argv is None else argv)])
-    stop = threading.Event()
+    stop = StopFlag()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
     node = LiveView()

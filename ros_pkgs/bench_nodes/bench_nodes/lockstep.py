@@ -30,7 +30,6 @@ back-pressure, so a node asked to stop never hangs in a publish; its process the
 """
 from __future__ import annotations
 
-import threading
 import time
 from dataclasses import dataclass, field
 
@@ -40,6 +39,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
 from bench_nodes import parameters
+from bench_nodes.stop_flag import StopFlag
 from bench_nodes.strays import UNKNOWN, BlockSequence
 from bench_wire.cdr import encode_message
 from bench_wire.header import read_header
@@ -86,7 +86,7 @@ class StopRequested(Exception):
     """This process was asked to stop (SIGINT/SIGTERM) while a publish waited on back-pressure."""
 
 
-STOP = threading.Event()   # set by request_stop(): this process is stopping
+STOP = StopFlag()   # set by request_stop(): this process is stopping
 STOP_BUDGET_S = 5.0        # a physics process asked to stop is gone within this many wall seconds
 
 

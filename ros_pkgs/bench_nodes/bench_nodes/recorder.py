@@ -39,7 +39,6 @@ import errno
 import re
 import signal
 import sys
-import threading
 from pathlib import Path
 
 import rclpy
@@ -54,6 +53,7 @@ from bench_bag.writer import BagWriter
 from bench_nodes.lockstep import drain, make_executor, take_reported
 from bench_nodes.process_end import run_then_end
 from bench_nodes.recorder_lag import LagReport, LagTracker
+from bench_nodes.stop_flag import StopFlag
 from bench_nodes.strays import BlockSequence
 from bench_wire.header import read_header
 from bench_wire.messages import rclpy_class
@@ -108,7 +108,7 @@ class Recorder(Node):
     def __init__(self, writer: BagWriter | None, topics: list[str] | None = None, *, exclude: list[str] = (),
                  include_hidden: bool = False, depth: int = 1000, discovery_period_s: float = 0.5,
                  use_sim_time: bool = False, node_name: str = "recorder",
-                 stop_event: threading.Event | None = None, block_topics: list[str] = (),
+                 stop_event: StopFlag | None = None, block_topics: list[str] = (),
                  lag_topic: str = LAG_TOPIC, lag_period_s: float = 1.0):
         # Only force use_sim_time on: "--ros-args -p use_sim_time:=true" must keep working.
         overrides = [Parameter("use_sim_time", value=True)] if use_sim_time else []
@@ -123,7 +123,7 @@ class Recorder(Node):
         self.skipped: set[str] = set()
         self._subs = {}
         self.readers: dict = {}   # {subscription: callback}, for take_pending at the end of the drain
-        self._stop = stop_event or threading.Event()
+        self._stop = stop_event or StopFlag()
         self.block_topics = set(block_topics)
         self.strays = BlockSequence(self, first=0) if self.block_topics else None
         self.write_error: OSError | None = None
@@ -303,7 +303,7 @@ def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
     from bench_wire.qos import bench_environment
 
     bench_environment(os.environ)   # this host only and the bench's DDS timing (100 ms heartbeats), unless set
-    stop = threading.Event()
+    stop = StopFlag()   # not a threading.Event: a second signal inside its set() would deadlock
     for sig in (signal.SIGINT, signal.SIGTERM):  # first: a signal at any later point closes the bag
         signal.signal(sig, lambda *_: stop.set())
     meta = dict(kv.split("=", 1) for kv in args.meta)
