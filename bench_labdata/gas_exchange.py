@@ -22,6 +22,7 @@ lift are themselves an assumption), the cylinder gas of the EVO composition thro
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -31,8 +32,10 @@ from bench_labdata.errors import LabDataError
 PORT_NAMES = tuple(f"cyl{i}_{port}_p" for i in range(1, 7) for port in ("intake", "exhaust"))
 
 
+@functools.lru_cache(maxsize=8)
 def valve_setup(engine_file=None):
-    """(ValveParams, the flow law's linear fraction) of the engine config."""
+    """(ValveParams, the flow law's linear fraction) of the engine config, read once per file (the analysis asks
+    for it every cycle: 0.1 s a cycle to load the YAML again)."""
     from sim_core.cylinder.cylinder import CylinderParams
     from sim_core.config import CONFIG_DIR
 
