@@ -13,7 +13,7 @@ from bench_wire import topics
 
 pytestmark = pytest.mark.ros
 ROOT = Path(__file__).resolve().parents[2]
-PER_DEGREE = "/live/cylinder_1/state"
+PER_DEGREE = "/live/degrees"
 
 
 def _free_port() -> int:
@@ -81,17 +81,17 @@ def test_a_foxglove_client_receives_decodable_bench_messages_while_the_graph_run
     samples = [(t, flat.deserialize_cdr(p, ch["schemaName"])) for t, p in client.messages[PER_DEGREE]]
     for t, s in samples:
         assert t == round(s.time_s * 1e9)
-        assert 0.5 < s.main_p_bar < 200 and 0.5 < s.pre_p_bar < 200 and 250 < s.main_t_k < 3000
-        assert 0 <= s.crank_angle_deg < 720
+        assert 0.5 < s.cyl1_main_p_bar < 200 and 0.5 < s.cyl1_pre_p_bar < 200 and 250 < s.cyl1_main_t_k < 3000
+        assert 0 <= s.cyl1_crank_angle_deg < 720 and 900 < s.speed_rpm < 1500 and 0.9 < s.boost_bar < 3
     times = [t for t, _ in samples]
     assert times == sorted(times) and len(set(times)) == len(times)
-    phis = [s.crank_angle_deg for _, s in samples]
+    phis = [s.cyl1_crank_angle_deg for _, s in samples]
     assert all((b - a) % 720 == 1 for a, b in zip(phis, phis[1:])), phis   # consecutive degrees
     assert "messages forwarded" in log
 
 
 def test_the_foxglove_layout_plots_fields_that_exist():
-    from bench_nodes.live_view import FLAT_FIELDS, LIVE_PREFIX
+    from bench_nodes.live_view import DEGREES, FLAT_FIELDS, LIVE_PREFIX
     from bench_wire import messages
 
     layout = json.loads((ROOT / "config/foxglove_layout.json").read_text())
@@ -102,7 +102,7 @@ def test_the_foxglove_layout_plots_fields_that_exist():
         topic, _, field = path.partition(".")
         field = field.split("[")[0]
         if topic.startswith(LIVE_PREFIX):
-            assert field in {n for n, _, _ in FLAT_FIELDS[topic[len(LIVE_PREFIX):]]}, path
+            assert topic == DEGREES and field in {n for spec in FLAT_FIELDS.values() for n, _, _ in spec}, path
         else:
             text = messages.definition(f"bench_msgs/msg/{types[topic]}")
             assert any(line.split()[1:2] == [field] for line in text.splitlines() if line and line[0] != "#"), path
@@ -130,3 +130,64 @@ def test_bench_replay_live_serves_the_replayed_messages_byte_for_byte(tmp_path):
     assert len(got) == 3, proc.stderr[-2000:]
     recorded = {data for topic, _, _, data, _ in items if topic == shaft}
     assert all(p in recorded for p in got)
+
+
+FLAT_TYPES = {topics.SHAFT: "ShaftState", topics.BRAKE: "BrakeState", topics.AIRPATH: "AirPathState",
+              topics.PUMP: "PumpState", **{topics.cylinder_state(i): "CylinderState" for i in range(1, 7)}}
+
+
+def _block(topic: str, b: int, n: int = 4):
+    """(CDR bytes, message) of block ``b`` of ``topic``: every field set, n degrees."""
+    from sample_messages import fill
+
+    from bench_wire.cdr import encode_message
+    from bench_wire.messages import rclpy_class
+
+    msg = fill(rclpy_class(f"bench_msgs/msg/{FLAT_TYPES[topic]}"), seed=b * 13 + len(topic), n=n)
+    msg.header.block_index, msg.header.n_deg = b, n
+    if topic == topics.SHAFT:
+        msg.time_s = [b + j / n for j in range(n)]
+    return encode_message(msg), msg
+
+
+def test_the_flattener_sends_one_message_per_degree_in_block_order_and_marks_a_lost_topic_nan():
+    import numpy as np
+
+    from bench_nodes.live_view import FLAT_FIELDS, MAX_PENDING_BLOCKS, RPM, Flattener, flat_schema
+    from bench_wire.messages import rclpy_class
+
+    names = [line.split()[1] for line in flat_schema()[1].splitlines()]
+    out = []
+    flat = Flattener(lambda data, t: out.append((t, dict(zip(names, np.frombuffer(data[4:], np.float64))))),
+                     {t: rclpy_class(f"bench_msgs/msg/{c}") for t, c in FLAT_TYPES.items()})
+    blocks = {b: {t: _block(t, b) for t in FLAT_TYPES} for b in range(1, MAX_PENDING_BLOCKS + 5)}
+    first, *rest = reversed(list(FLAT_TYPES))
+    flat.feed(first, blocks[1][first][0])
+    for topic in FLAT_TYPES:                        # block 2 complete before block 1: it waits for block 1
+        flat.feed(topic, blocks[2][topic][0])
+    assert out == []
+    for topic in rest:
+        flat.feed(topic, blocks[1][topic][0])
+    assert [t for t, _ in out] == [round((b + j / 4) * 1e9) for b in (1, 2) for j in range(4)]
+    _, shaft = blocks[2][topics.SHAFT]
+    _, cyl3 = blocks[2][topics.cylinder_state(3)]
+    _, row = out[5]                                 # block 2, its second degree
+    assert row["speed_rpm"] == shaft.speed_rad_s[1] * RPM and row["time_s"] == shaft.time_s[1]
+    assert row["cyl3_main_p_bar"] == cyl3.main.p_pa[1] * 1e-5 and row["cyl3_pre_t_k"] == cyl3.pre.t_k[1]
+    # block 3 loses cylinder 6: it waits until it is MAX_PENDING_BLOCKS behind, then goes with NaN there
+    lost = topics.cylinder_state(6)
+    for b in range(3, MAX_PENDING_BLOCKS + 5):
+        for topic in FLAT_TYPES:
+            if (b, topic) != (3, lost):
+                flat.feed(topic, blocks[b][topic][0])
+        if b == MAX_PENDING_BLOCKS + 3:
+            assert len(out) == 8                    # still waiting for block 3
+    assert flat.incomplete == 1 and len(out) == 8 + 4 * (MAX_PENDING_BLOCKS + 2)
+    rows = [r for _, r in out[8:12]]
+    cyl6 = [n for n, _, _ in FLAT_FIELDS[lost]]
+    assert all(np.isnan(r[n]) for r in rows for n in cyl6)
+    assert not any(np.isnan(r[n]) for r in rows for n in names if n not in cyl6)
+    times = [t for t, _ in out]
+    assert times == sorted(times) and len(set(times)) == len(times)
+    flat.feed(lost, blocks[3][lost][0])            # arriving after later blocks went: dropped
+    assert len(out) == 8 + 4 * (MAX_PENDING_BLOCKS + 2) and 3 not in flat.blocks

@@ -5,21 +5,27 @@
   last** (``depth``): a best-effort reader sends no acknowledgements, so a slow live view loses samples
   instead of applying the lock-step topics' keep-all back-pressure.  It is not one of the graph's expected
   subscribers, so the physics never waits for it to appear either; the server's own queue per client
-  (``backlog`` messages) drops the oldest data when a client is slow; the process runs at a lower CPU
-  priority (``NICE``), so on a busy machine the physics processes get the cores first.
+  (``backlog`` messages) drops the oldest data when a client is slow; the process runs under SCHED_IDLE
+  (``yield_the_cpu``), so on a busy machine the physics processes get the cores first.
+* **Polled, not woken per message.**  The subscriptions belong to a callback group the executor never waits on
+  (``PolledGroup``); every ``poll_period_s`` (0.05 s) the node takes what each reader holds (at most ``depth``
+  per topic) and forwards it.  Woken by the executor for each of the ~1 200 messages a second of a K = 10 graph,
+  a subscriber that does nothing with them cost the graph 12.6 % of its RTF, polled 7.1 %
+  (docs/performance.md): the cost is the wake-up and the executor's wait-set work per message, not DDS.
 * **Raw channels.** Each topic becomes a Foxglove channel of the same name, message encoding ``cdr``,
   schema = the ``ros2msg`` definition rosbag2 stores (``bench_bag.format.full_definition``: the .msg text and
   its dependencies), so the Foxglove app decodes them like a ROS 2 bag.  Log time: the message's simulation
   stamp for stamped types (``bench_bag.order``), else the live view's clock.
-* **Per-degree channels** (``flatten``, default on).  A block message carries K samples per field; Foxglove's
-  Plot would only show its first sample per message.  For the block topics (shaft, brake, air path, pump,
-  cylinders) the live view also publishes ``/live<topic>`` (``/live/cylinder_1/state`` ...): one small CDR
-  message per degree (schema ``bench_live/msg/<Topic>Degree``: ``time_s`` and the fields of ``FLAT_FIELDS``
-  in plotting units -- rpm, bar, K, mm, N m), stamped with the shaft's simulation time of that degree (the
-  shaft block of the same block index), so the per-degree pressures plot as time series.
+* **The per-degree channel** (``flatten``, default on).  A block message carries K samples per field; Foxglove's
+  Plot would only show its first sample per message.  From the block topics (shaft, brake, air path, pump,
+  cylinders) the live view also publishes ``/live/degrees``: one small CDR message per degree for the whole
+  bench (schema ``bench_live/msg/Degree``: ``time_s`` and the fields of ``FLAT_FIELDS`` in plotting units --
+  rpm, bar, K, mm, N m; the cylinders' prefixed ``cyl<i>_``), stamped with the shaft's simulation time of that
+  degree (the shaft block of the same block index), so the per-degree pressures plot as time series.  One
+  channel, not one per topic: a client subscribed to it gets K frames a block instead of 10 K.
 
 Parameters: ``port`` (8765; 0 = any free port, printed), ``host`` (127.0.0.1), ``topics`` (default: every
-non-hidden topic discovered), ``flatten`` (true), ``depth`` (100), ``backlog`` (4096).
+non-hidden topic discovered), ``flatten`` (true), ``depth`` (100), ``backlog`` (4096), ``poll_period_s`` (0.05).
 Wiring into a graph: ``process(port)`` gives the ``(command, name)`` that ``launch_graph(..., extra=[...])``
 starts and stops with the others (docs/live.md).
 """
@@ -29,9 +35,11 @@ import functools
 import math
 import signal
 import sys
+import time
 
 import numpy as np
 import rclpy
+from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -39,7 +47,7 @@ from bench_bag import format as fmt
 from bench_bag import order as bag_order
 from bench_nodes import parameters
 from bench_nodes.child_process import stop_process  # noqa: F401 (bench up / replay stop the live view with it)
-from bench_nodes.lockstep import make_executor
+from bench_nodes.lockstep import make_executor, take_pending
 from bench_nodes.stop_flag import StopFlag
 from bench_wire import topics
 
@@ -62,7 +70,6 @@ def start_process(port: int = DEFAULT_PORT, host: str = "127.0.0.1", flatten: bo
     """Start a live-view process and wait until its server listens; returns the ``Popen`` (stop it with
     ``stop_process``). Its output goes to ``log`` (a file; default: inherited)."""
     import subprocess
-    import time
 
     cmd, _ = process(port, host, flatten=flatten)
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=log, text=True, start_new_session=True)
@@ -86,7 +93,9 @@ def live_qos(offered: list, depth: int) -> QoSProfile:
 
 
 RPM = 30.0 / math.pi
-# per-degree channels: topic -> [(channel field, message field, scale)]; time_s comes from the shaft
+# the per-degree channel's fields: topic -> [(channel field, message field, scale)]; time_s comes from the shaft
+CYLINDER_FIELDS = [("crank_angle_deg", "crank_angle_deg", 1.0), ("main_p_bar", "main.p_pa", 1e-5),
+                   ("pre_p_bar", "pre.p_pa", 1e-5), ("main_t_k", "main.t_k", 1.0), ("pre_t_k", "pre.t_k", 1.0)]
 FLAT_FIELDS = {
     topics.SHAFT: [("speed_rpm", "speed_rad_s", RPM), ("engine_torque_nm", "engine_torque_nm", 1.0),
                    ("friction_torque_nm", "friction_torque_nm", 1.0)],
@@ -96,33 +105,38 @@ FLAT_FIELDS = {
     topics.AIRPATH: [("boost_bar", "intake_p_pa", 1e-5), ("intake_t_k", "intake_t_k", 1.0),
                      ("exhaust_bar", "exhaust_p_pa", 1e-5), ("tc_speed_rpm", "tc_speed_rad_s", RPM)],
     topics.PUMP: [("rack_mm", "rack_mm", 1.0)],
-    **{t: [("crank_angle_deg", "crank_angle_deg", 1.0), ("main_p_bar", "main.p_pa", 1e-5),
-           ("pre_p_bar", "pre.p_pa", 1e-5), ("main_t_k", "main.t_k", 1.0), ("pre_t_k", "pre.t_k", 1.0)]
-       for t in topics.CYLINDERS},
+    **{topics.cylinder_state(i): [(f"cyl{i}_{name}", m, k) for name, m, k in CYLINDER_FIELDS] for i in range(1, 7)},
 }
+DEGREES = LIVE_PREFIX + "/degrees"   # the per-degree channel
 CDR_LE = b"\x00\x01\x00\x00"
 
 
-def flat_schema(topic: str) -> tuple[str, str]:
-    """``(name, ros2msg text)`` of the per-degree channel of ``topic``: float64 fields, time_s first."""
-    stem = "".join(w.capitalize() for w in topic.strip("/").replace("/", "_").split("_"))
+def flat_schema() -> tuple[str, str]:
+    """``(name, ros2msg text)`` of the per-degree channel: float64 fields, time_s first, then every topic's."""
     lines = ["float64 time_s  # simulation time at the end of the degree [s]"]
-    lines += [f"float64 {name}" for name, _, _ in FLAT_FIELDS[topic]]
-    return f"bench_live/msg/{stem}Degree", "\n".join(lines) + "\n"
+    lines += [f"float64 {name}" for spec in FLAT_FIELDS.values() for name, _, _ in spec]
+    return "bench_live/msg/Degree", "\n".join(lines) + "\n"
 
 
 class Flattener:
-    """Per-degree samples of the block topics (``FLAT_FIELDS``), timed by the shaft's ``time_s`` of the same
-    block index: one small CDR message (float64 fields) per degree. Decoding uses bench_wire's fast codec
-    (numpy views on the received bytes), so a block costs a few microseconds per degree."""
+    """One CDR message per degree (``DEGREES``) with the samples of every block topic of ``FLAT_FIELDS`` for that
+    degree, timed by the shaft's ``time_s`` of the same block index. A block is sent once every topic of it has
+    arrived, in block order (what arrives of a block older than one sent is dropped); a block that some topic
+    never delivered (a best-effort loss) is sent with NaN in that
+    topic's fields once it is ``MAX_PENDING_BLOCKS`` behind the newest, and dropped if the shaft's is missing.
+    One message per degree for the whole bench, not one per topic: a client gets a tenth of the frames.
+    Decoding uses bench_wire's fast codec (numpy views on the received bytes)."""
 
     def __init__(self, emit, classes: dict):
         from bench_wire.codec import MessageCodec
 
-        self.emit = emit                     # emit(topic, cdr bytes, log_time_ns)
+        self.emit = emit                     # emit(cdr bytes, log_time_ns)
         self.codecs = {t: MessageCodec(cls) for t, cls in classes.items() if t in FLAT_FIELDS}
-        self.times: dict[int, np.ndarray] = {}     # block index -> shaft time_s per degree
-        self.pending: dict[int, list] = {}         # block index -> [(topic, columns)] waiting for the shaft
+        self.blocks: dict[int, dict[str, list]] = {}   # block index -> {topic: columns}
+        self.times: dict[int, np.ndarray] = {}          # block index -> shaft time_s per degree
+        self.newest = 0
+        self.last_sent = 0
+        self.incomplete = 0                  # blocks sent with a topic missing
 
     def feed(self, topic: str, raw) -> None:
         from bench_wire.codec import aligned_copy
@@ -135,31 +149,53 @@ class Flattener:
         if header.block_index == 0:          # the initial state: not a block of degrees
             return
         b = int(header.block_index)
-        data = aligned_copy(raw)
+        if b <= self.last_sent:              # a later block went already: the channel's times only increase
+            return
         spec = FLAT_FIELDS[topic]
         want = [m for _, m, _ in spec] + (["time_s"] if topic == topics.SHAFT else [])
-        arrays = codec.decode_fields(data, want)
-        cols = [np.asarray(arrays[m], dtype=np.float64) * k for _, m, k in spec]
+        arrays = codec.decode_fields(aligned_copy(raw), want)
+        self.blocks.setdefault(b, {})[topic] = [np.asarray(arrays[m], dtype=np.float64) * k for _, m, k in spec]
         if topic == topics.SHAFT:
             self.times[b] = np.asarray(arrays["time_s"], dtype=np.float64).copy()
-            self._emit(topic, cols, self.times[b])
-            for t, c in self.pending.pop(b, []):
-                self._emit(t, c, self.times[b])
-            for old in [k for k in self.times if k < b - MAX_PENDING_BLOCKS]:
-                del self.times[old]
-            for old in [k for k in self.pending if k < b - MAX_PENDING_BLOCKS]:
-                del self.pending[old]
-        elif b in self.times:
-            self._emit(topic, cols, self.times[b])
-        else:
-            self.pending.setdefault(b, []).append((topic, cols))
+        self.newest = max(self.newest, b)
+        self._send_ready()
 
-    def _emit(self, topic: str, cols: list, times_s: np.ndarray) -> None:
-        n = min(len(times_s), *(len(c) for c in cols))
-        rows = np.column_stack([times_s[:n], *(c[:n] for c in cols)])
-        stamps = np.rint(times_s[:n] * 1e9).astype(np.int64)
+    def _send_ready(self) -> None:
+        for b in sorted(self.blocks):
+            expired = b < self.newest - MAX_PENDING_BLOCKS
+            if len(self.blocks[b]) < len(self.codecs) and not expired:
+                return                       # wait for the rest of it (and keep the blocks after it in order)
+            cols = self.blocks.pop(b)
+            times = self.times.pop(b, None)
+            self.last_sent = b
+            if times is not None:
+                self.incomplete += len(cols) < len(self.codecs)
+                self._emit(cols, times)
+
+    def _emit(self, cols: dict, times_s: np.ndarray) -> None:
+        n = len(times_s)
+        columns = [times_s]
+        for topic, spec in FLAT_FIELDS.items():
+            got = cols.get(topic)
+            columns += [np.full(n, np.nan)] * len(spec) if got is None else [c[:n] for c in got]
+        rows = np.column_stack(columns)
+        stamps = np.rint(times_s * 1e9).astype(np.int64)
         for row, t in zip(rows, stamps):
-            self.emit(LIVE_PREFIX + topic, CDR_LE + row.tobytes(), int(t))
+            self.emit(CDR_LE + row.tobytes(), int(t))
+
+
+class PolledGroup(CallbackGroup):
+    """A callback group the executor never waits on or runs (``can_execute`` is False): its subscriptions are
+    taken by ``LiveView.poll`` instead, so a message does not wake the process."""
+
+    def can_execute(self, entity) -> bool:
+        return False
+
+    def beginning_execution(self, entity) -> bool:
+        return False
+
+    def ending_execution(self, entity) -> None:
+        pass
 
 
 class LiveView(Node):
@@ -175,6 +211,9 @@ class LiveView(Node):
         declare("topics", [""], "topics to serve (empty: every bench topic)")
         declare("flatten", True, "also serve per-degree JSON channels /live<topic> (docs/live.md)")
         declare("depth", 100, "queue depth of each best-effort subscription", min_value=1, max_value=100000)
+        declare("poll_period_s", 0.05, "wall seconds between two takes of what the readers hold (at most depth "
+                "messages a topic per take: a live view loses samples, never the physics time)", min_value=0.001,
+                max_value=10.0)
         declare("backlog", 4096, "messages the server queues per client before dropping the oldest", min_value=1,
                 max_value=1000000)
         wanted = [t for t in self.get_parameter("topics").value if t]
@@ -188,6 +227,9 @@ class LiveView(Node):
         self.channels: dict = {}
         self.flat_channels: dict = {}
         self._subs: dict = {}
+        self._polled = PolledGroup()
+        self._readers: dict = {}      # subscription -> callback, taken by poll()
+        self.poll_period_s = float(self.get_parameter("poll_period_s").value)
         self.messages_forwarded = 0
         self.flatten = bool(self.get_parameter("flatten").value)
         self.flattener = None
@@ -225,11 +267,16 @@ class LiveView(Node):
             flat = self.flatten and topic in FLAT_FIELDS
             if flat:
                 self._flat_channel(topic, cls)
-            self._subs[topic] = self.create_subscription(
-                cls, topic, lambda raw, t=topic, n=type_name, s=stamped, f=flat: self.on_message(t, n, raw, s, f),
-                live_qos([i.qos_profile for i in infos], self.depth), raw=True)
+            callback = functools.partial(self.on_message, topic, type_name, stamped=stamped, flat=flat)
+            self._subs[topic] = self.create_subscription(cls, topic, callback, live_qos([i.qos_profile for i in infos],
+                                                         self.depth), raw=True, callback_group=self._polled)
+            self._readers[self._subs[topic]] = callback
 
-    def on_message(self, topic: str, type_name: str, raw: bytes, stamped: bool, flat: bool) -> None:
+    def poll(self) -> int:
+        """Take and forward what every reader holds; the number of messages."""
+        return take_pending(self, self._readers)
+
+    def on_message(self, topic: str, type_name: str, raw: bytes, *, stamped: bool, flat: bool) -> None:
         t = bag_order.stamp_ns(raw) if stamped else None
         if t is None:
             t = self.get_clock().now().nanoseconds
@@ -241,42 +288,63 @@ class LiveView(Node):
     def _flat_channel(self, topic: str, cls) -> None:
         import foxglove
 
-        name, text = flat_schema(topic)
-        schema = foxglove.Schema(name=name, encoding=fmt.SCHEMA_ENCODING, data=text.encode())
-        self.flat_channels[LIVE_PREFIX + topic] = foxglove.Channel(LIVE_PREFIX + topic, schema=schema,
-                                                                   message_encoding="cdr", context=self.fox_context)
-        if self.flattener is None:
-            self.flattener = Flattener(self._log_flat, {})
         from bench_wire.codec import MessageCodec
 
+        if self.flattener is None:
+            name, text = flat_schema()
+            schema = foxglove.Schema(name=name, encoding=fmt.SCHEMA_ENCODING, data=text.encode())
+            self.flat_channels[DEGREES] = channel = foxglove.Channel(DEGREES, schema=schema, message_encoding="cdr",
+                                                                     context=self.fox_context)
+            self.flattener = Flattener(lambda data, t_ns: channel.log(data, log_time=t_ns), {})
         self.flattener.codecs[topic] = MessageCodec(cls)
-
-    def _log_flat(self, topic: str, data: bytes, t_ns: int) -> None:
-        self.flat_channels[topic].log(data, log_time=t_ns)
 
     def close(self) -> None:
         self.server.stop()
 
 
-NICE = 10   # the live view yields the CPU to the physics processes (os.nice increment)
+NICE = 10   # where SCHED_IDLE is refused: the os.nice increment
+
+
+def yield_the_cpu() -> str:
+    """Run this process (and every thread it starts later: DDS, the server) under SCHED_IDLE: it gets a core
+    only when no physics process wants one, and a physics process that wakes up takes the core at once, which
+    nice + 10 alone does not guarantee (a waking task preempts a niced one only past the wakeup granularity).
+    Falls back to nice + NICE where the policy is refused, or when the environment says
+    ``BENCH_LIVE_VIEW_SCHED=nice`` (for an A/B in benchmarks/bench_live_view.py). Returns the policy used."""
+    import os
+
+    if os.environ.get("BENCH_LIVE_VIEW_SCHED", "idle") == "idle":
+        try:
+            os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+            return "SCHED_IDLE"
+        except (AttributeError, OSError):
+            pass
+    os.nice(NICE)
+    return f"nice +{NICE}"
 
 
 def main(argv=None) -> int:
-    import os
-
-    os.nice(NICE)
+    policy = yield_the_cpu()
     rclpy.init(args=["live_view", *(sys.argv[1:] if argv is None else argv)])
     stop = StopFlag()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
     node = LiveView()
+    print(f"live_view: runs under {policy} (yields the cores to the physics)", flush=True)
     executor = make_executor("single")
     executor.add_node(node)
+    next_poll = time.monotonic()
     try:
         while not stop.is_set() and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            executor.spin_once(timeout_sec=max(0.0, next_poll - time.monotonic()))   # timers, services
+            if time.monotonic() >= next_poll:
+                node.poll()
+                next_poll = time.monotonic() + node.poll_period_s
     finally:
-        print(f"live_view: {node.messages_forwarded} messages forwarded", flush=True)
+        flat = node.flattener
+        print(f"live_view: {node.messages_forwarded} messages forwarded"
+              + (f", {flat.incomplete} degree blocks with a topic lost" if flat is not None else "")
+              + f" (process CPU {time.process_time():.2f} s)", flush=True)
         node.close()
         node.destroy_node()
         rclpy.try_shutdown()
