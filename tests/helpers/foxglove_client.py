@@ -20,10 +20,9 @@ class FoxgloveClient(threading.Thread):
     or ``run_timeout_s``."""
 
     def __init__(self, port: int, topics, want: int = 5, host: str = "127.0.0.1", connect_timeout_s: float = 120.0,
-                 run_timeout_s: float = 300.0, nice: int = 0, idle: bool = False):
+                 run_timeout_s: float = 300.0, nice: int = 0):
         super().__init__(daemon=True)
         self.nice = nice          # Linux: lower this thread's CPU priority (a viewer is not the bench)
-        self.idle = idle          # Linux: run this thread under SCHED_IDLE (a client on another machine)
         self.url = f"ws://{host}:{port}"
         self.all = topics is None
         self.topics = [] if topics is None else list(topics)
@@ -46,8 +45,6 @@ class FoxgloveClient(threading.Thread):
 
         if self.nice:
             os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), self.nice)
-        if self.idle:
-            os.sched_setscheduler(threading.get_native_id(), os.SCHED_IDLE, os.sched_param(0))
         try:
             asyncio.run(self._main())
         except BaseException as exc:  # reported by the test
