@@ -324,6 +324,8 @@ def yield_the_cpu() -> str:
 
 
 def main(argv=None) -> int:
+    import os
+
     policy = yield_the_cpu()
     rclpy.init(args=["live_view", *(sys.argv[1:] if argv is None else argv)])
     stop = StopFlag()
@@ -333,13 +335,25 @@ def main(argv=None) -> int:
     print(f"live_view: runs under {policy} (yields the cores to the physics)", flush=True)
     executor = make_executor("single")
     executor.add_node(node)
-    next_poll = time.monotonic()
-    try:
+    def loop():
+        next_poll = time.monotonic()
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=max(0.0, next_poll - time.monotonic()))   # timers, services
             if time.monotonic() >= next_poll:
                 node.poll()
                 next_poll = time.monotonic() + node.poll_period_s
+
+    try:
+        prof_dir = os.environ.get("BENCH_PROFILE_DIR")   # as the physics nodes (bench_nodes.run)
+        if prof_dir:
+            import cProfile
+
+            prof = cProfile.Profile(time.thread_time)
+            prof.runcall(loop)
+            prof.dump_stats(f"{prof_dir}/live_view.prof")
+        else:
+            loop()
+        print(f"live_view: main thread CPU {time.thread_time():.2f} s", flush=True)
     finally:
         flat = node.flattener
         print(f"live_view: {node.messages_forwarded} messages forwarded"
