@@ -151,9 +151,10 @@ def _block(topic: str, b: int, n: int = 4):
 
 
 def test_the_flattener_sends_one_message_per_degree_in_block_order_and_marks_a_lost_topic_nan():
+    """Block order, late samples dropped, a lost topic as NaN, a new run (a replay started again) taken up."""
     import numpy as np
 
-    from bench_nodes.live_view import FLAT_FIELDS, MAX_PENDING_BLOCKS, RPM, Flattener, flat_schema
+    from bench_nodes.live_view import FLAT_FIELDS, MAX_PENDING_BLOCKS, NEW_RUN_BLOCKS, RPM, Flattener, flat_schema
     from bench_wire.messages import rclpy_class
 
     names = [line.split()[1] for line in flat_schema()[1].splitlines()]
@@ -191,3 +192,10 @@ def test_the_flattener_sends_one_message_per_degree_in_block_order_and_marks_a_l
     assert times == sorted(times) and len(set(times)) == len(times)
     flat.feed(lost, blocks[3][lost][0])            # arriving after later blocks went: dropped
     assert len(out) == 8 + 4 * (MAX_PENDING_BLOCKS + 2) and 3 not in flat.blocks
+    for b in range(MAX_PENDING_BLOCKS + 5, NEW_RUN_BLOCKS + 3):
+        for topic in FLAT_TYPES:
+            flat.feed(topic, _block(topic, b)[0])
+    sent = len(out)
+    for topic in FLAT_TYPES:                        # block 1 again, far behind: a new run, sent at once
+        flat.feed(topic, blocks[1][topic][0])
+    assert [t for t, _ in out[sent:]] == [round((1 + j / 4) * 1e9) for j in range(4)]

@@ -54,6 +54,7 @@ from bench_wire import topics
 DEFAULT_PORT = 8765
 LIVE_PREFIX = "/live"
 MAX_PENDING_BLOCKS = 64
+NEW_RUN_BLOCKS = 4 * MAX_PENDING_BLOCKS   # a block index this far below the last one sent starts a new run
 
 
 def process(port: int = DEFAULT_PORT, host: str = "127.0.0.1", name: str = "live_view",
@@ -121,8 +122,8 @@ def flat_schema() -> tuple[str, str]:
 class Flattener:
     """One CDR message per degree (``DEGREES``) with the samples of every block topic of ``FLAT_FIELDS`` for that
     degree, timed by the shaft's ``time_s`` of the same block index. A block is sent once every topic of it has
-    arrived, in block order (what arrives of a block older than one sent is dropped); a block that some topic
-    never delivered (a best-effort loss) is sent with NaN in that
+    arrived, in block order (what arrives late of a block older than one sent is dropped; a block index far
+    below is a new run); a block that some topic never delivered (a best-effort loss) is sent with NaN in that
     topic's fields once it is ``MAX_PENDING_BLOCKS`` behind the newest, and dropped if the shaft's is missing.
     One message per degree for the whole bench, not one per topic: a client gets a tenth of the frames.
     Decoding uses bench_wire's fast codec (numpy views on the received bytes)."""
@@ -149,8 +150,12 @@ class Flattener:
         if header.block_index == 0:          # the initial state: not a block of degrees
             return
         b = int(header.block_index)
-        if b <= self.last_sent:              # a later block went already: the channel's times only increase
-            return
+        if b <= self.last_sent:
+            if b + NEW_RUN_BLOCKS >= self.last_sent:
+                return                       # late: a later block went already, and the channel's times increase
+            self.blocks.clear()              # far behind: a new run (a replay started again), counted from 1
+            self.times.clear()
+            self.newest = self.last_sent = 0
         spec = FLAT_FIELDS[topic]
         want = [m for _, m, _ in spec] + (["time_s"] if topic == topics.SHAFT else [])
         arrays = codec.decode_fields(aligned_copy(raw), want)
