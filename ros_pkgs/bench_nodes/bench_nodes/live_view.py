@@ -214,7 +214,7 @@ class LiveView(Node):
         declare("port", DEFAULT_PORT, "TCP port of the Foxglove WebSocket server", min_value=1, max_value=65535)
         declare("host", "127.0.0.1", "address the server listens on (127.0.0.1: this host only)")
         declare("topics", [""], "topics to serve (empty: every bench topic)")
-        declare("flatten", True, "also serve per-degree JSON channels /live<topic> (docs/live.md)")
+        declare("flatten", True, "also serve the per-degree channel /live/degrees (docs/live.md)")
         declare("depth", 100, "queue depth of each best-effort subscription", min_value=1, max_value=100000)
         declare("poll_period_s", 0.05, "wall seconds between two takes of what the readers hold (at most depth "
                 "messages a topic per take: a live view loses samples, never the physics time)", min_value=0.001,
@@ -230,7 +230,7 @@ class LiveView(Node):
                                             message_backlog_size=int(self.get_parameter("backlog").value))
         self.port = self.server.port
         self.channels: dict = {}
-        self.flat_channels: dict = {}
+        self.degrees_channel = None   # /live/degrees, made with the flattener
         self._subs: dict = {}
         self._polled = PolledGroup()
         self._readers: dict = {}      # subscription -> callback, taken by poll()
@@ -298,8 +298,8 @@ class LiveView(Node):
         if self.flattener is None:
             name, text = flat_schema()
             schema = foxglove.Schema(name=name, encoding=fmt.SCHEMA_ENCODING, data=text.encode())
-            self.flat_channels[DEGREES] = channel = foxglove.Channel(DEGREES, schema=schema, message_encoding="cdr",
-                                                                     context=self.fox_context)
+            self.degrees_channel = channel = foxglove.Channel(DEGREES, schema=schema, message_encoding="cdr",
+                                                              context=self.fox_context)
             self.flattener = Flattener(lambda data, t_ns: channel.log(data, log_time=t_ns), {})
         self.flattener.codecs[topic] = MessageCodec(cls)
 
@@ -340,6 +340,7 @@ def main(argv=None) -> int:
     print(f"live_view: runs under {policy} (yields the cores to the physics)", flush=True)
     executor = make_executor("single")
     executor.add_node(node)
+
     def loop():
         next_poll = time.monotonic()
         while not stop.is_set() and rclpy.ok():
