@@ -9,9 +9,8 @@
   (``yield_the_cpu``), so on a busy machine the physics processes get the cores first.
 * **Polled, not woken per message.**  The subscriptions belong to a callback group the executor never waits on
   (``PolledGroup``); every ``poll_period_s`` (0.05 s) the node takes what each reader holds (at most ``depth``
-  per topic) and forwards it.  Woken by the executor for each of the ~1 200 messages a second of a K = 10 graph,
-  a subscriber that does nothing with them cost the graph 12.6 % of its RTF, polled 7.1 %
-  (docs/performance.md): the cost is the wake-up and the executor's wait-set work per message, not DDS.
+  per topic) and forwards it: a reader woken per message costs the graph more RTF than DDS delivering to it
+  (measured in docs/performance.md).
 * **Raw channels.** Each topic becomes a Foxglove channel of the same name, message encoding ``cdr``,
   schema = the ``ros2msg`` definition rosbag2 stores (``bench_bag.format.full_definition``: the .msg text and
   its dependencies), so the Foxglove app decodes them like a ROS 2 bag.  Log time: the message's simulation
