@@ -49,6 +49,7 @@ from bench_nodes.child_process import stop_process  # noqa: F401 (bench up / rep
 from bench_nodes.lockstep import make_executor, take_pending
 from bench_nodes.stop_flag import StopFlag
 from bench_wire import topics
+from bench_wire.header import read_header
 
 DEFAULT_PORT = 8765
 LIVE_PREFIX = "/live"
@@ -125,43 +126,44 @@ class Flattener:
     below is a new run); a block that some topic never delivered (a best-effort loss) is sent with NaN in that
     topic's fields once it is ``MAX_PENDING_BLOCKS`` behind the newest, and dropped if the shaft's is missing.
     One message per degree for the whole bench, not one per topic: a client gets a tenth of the frames.
-    Decoding uses bench_wire's fast codec (numpy views on the received bytes)."""
+
+    Cheap per message: ``feed`` reads only the block index and keeps the bytes; a block is decoded once, when
+    it goes, straight into one (K, fields) array with a column plan per topic and message layout (bench_wire's
+    codec: the offsets of each field for the message's sequence lengths, read as numpy views)."""
 
     def __init__(self, emit, classes: dict):
         from bench_wire.codec import MessageCodec
 
         self.emit = emit                     # emit(cdr bytes, log_time_ns)
         self.codecs = {t: MessageCodec(cls) for t, cls in classes.items() if t in FLAT_FIELDS}
-        self.blocks: dict[int, dict[str, list]] = {}   # block index -> {topic: columns}
-        self.times: dict[int, np.ndarray] = {}          # block index -> shaft time_s per degree
+        self.first_column, col, scales = {}, 1, [1.0]   # column 0: time_s
+        for topic, spec in FLAT_FIELDS.items():
+            self.first_column[topic], col = col, col + len(spec)
+            scales += [k for _, _, k in spec]
+        self.n_columns, self.scales = col, np.array(scales)
+        self.blocks: dict[int, dict[str, bytes]] = {}   # block index -> {topic: wire bytes}, not yet sent
+        self._plans: dict = {}               # (topic, layout) -> [(column, view id, slice)]
         self.newest = 0
         self.last_sent = 0
         self.incomplete = 0                  # blocks sent with a topic missing
 
     def feed(self, topic: str, raw) -> None:
-        from bench_wire.codec import aligned_copy
-        from bench_wire.header import read_header
-
-        codec = self.codecs.get(topic)
-        if codec is None:
+        if topic not in self.codecs:
             return
-        header = read_header(raw)
-        if header.block_index == 0:          # the initial state: not a block of degrees
+        b = read_header(raw).block_index
+        if b == 0:                           # the initial state: not a block of degrees
             return
-        b = int(header.block_index)
         if b <= self.last_sent:
             if b + NEW_RUN_BLOCKS >= self.last_sent:
                 return                       # late: a later block went already, and the channel's times increase
             self.blocks.clear()              # far behind: a new run (a replay started again), counted from 1
-            self.times.clear()
             self.newest = self.last_sent = 0
-        spec = FLAT_FIELDS[topic]
-        want = [m for _, m, _ in spec] + (["time_s"] if topic == topics.SHAFT else [])
-        arrays = codec.decode_fields(aligned_copy(raw), want)
-        self.blocks.setdefault(b, {})[topic] = [np.asarray(arrays[m], dtype=np.float64) * k for _, m, k in spec]
-        if topic == topics.SHAFT:
-            self.times[b] = np.asarray(arrays["time_s"], dtype=np.float64).copy()
-        self.newest = max(self.newest, b)
+        got = self.blocks.setdefault(b, {})
+        got[topic] = bytes(raw)
+        if b > self.newest:
+            self.newest = b
+        elif len(got) < len(self.codecs):
+            return                           # nothing can have become ready
         self._send_ready()
 
     def _send_ready(self) -> None:
@@ -169,23 +171,37 @@ class Flattener:
             expired = b < self.newest - MAX_PENDING_BLOCKS
             if len(self.blocks[b]) < len(self.codecs) and not expired:
                 return                       # wait for the rest of it (and keep the blocks after it in order)
-            cols = self.blocks.pop(b)
-            times = self.times.pop(b, None)
+            raws = self.blocks.pop(b)
             self.last_sent = b
-            if times is not None:
-                self.incomplete += len(cols) < len(self.codecs)
-                self._emit(cols, times)
+            if topics.SHAFT in raws:
+                self.incomplete += len(raws) < len(self.codecs)
+                self._emit(raws)
 
-    def _emit(self, cols: dict, times_s: np.ndarray) -> None:
-        n = len(times_s)
-        columns = [times_s]
-        for topic, spec in FLAT_FIELDS.items():
-            got = cols.get(topic)
-            columns += [np.full(n, np.nan)] * len(spec) if got is None else [c[:n] for c in got]
-        rows = np.column_stack(columns)
-        stamps = np.rint(times_s * 1e9).astype(np.int64)
+    def _plan(self, topic: str, lay) -> list:
+        plan = self._plans.get((topic, lay))
+        if plan is None:
+            if len(self._plans) > 16 * len(FLAT_FIELDS):
+                self._plans.clear()
+            col = self.first_column[topic]
+            plan = [(col + j, *lay.index[m][:2]) for j, (_, m, _) in enumerate(FLAT_FIELDS[topic])]
+            if topic == topics.SHAFT:
+                plan.append((0, *lay.index["time_s"][:2]))
+            plan = self._plans[(topic, lay)] = plan
+        return plan
+
+    def _emit(self, raws: dict) -> None:
+        n = read_header(raws[topics.SHAFT]).n_deg
+        columns = np.full((self.n_columns, n), np.nan)   # a field per row: each copy is contiguous
+        for topic, raw in raws.items():
+            lay = self.codecs[topic].match(raw)
+            views = lay.make_views(raw)
+            for col, vid, sl in self._plan(topic, lay):
+                v = views[vid][sl][:n]
+                columns[col, :len(v)] = v
+        rows = np.multiply(columns.T, self.scales, order="C")   # plotting units; one row per degree
+        stamps = np.rint(columns[0] * 1e9).astype(np.int64).tolist()
         for row, t in zip(rows, stamps):
-            self.emit(CDR_LE + row.tobytes(), int(t))
+            self.emit(CDR_LE + row.tobytes(), t)
 
 
 class PolledGroup(CallbackGroup):
@@ -210,7 +226,8 @@ class LiveView(Node):
         import foxglove
 
         declare = functools.partial(parameters.declare, self, read_only=True)
-        declare("port", DEFAULT_PORT, "TCP port of the Foxglove WebSocket server", min_value=1, max_value=65535)
+        declare("port", DEFAULT_PORT, "TCP port of the Foxglove WebSocket server (0: any free port)", min_value=0,
+                max_value=65535)
         declare("host", "127.0.0.1", "address the server listens on (127.0.0.1: this host only)")
         declare("topics", [""], "topics to serve (empty: every bench topic)")
         declare("flatten", True, "also serve the per-degree channel /live/degrees (docs/live.md)")
@@ -237,8 +254,7 @@ class LiveView(Node):
         self.messages_forwarded = 0
         self.flatten = bool(self.get_parameter("flatten").value)
         self.flattener = None
-        self.create_timer(0.5, self.discover)
-        self.discover()
+        self.discover()   # and every DISCOVERY_PERIOD_S (main's loop)
         print(f"live_view: Foxglove WebSocket server on ws://{self.get_parameter('host').value}:{self.port}",
               flush=True)
 
@@ -307,6 +323,8 @@ class LiveView(Node):
 
 
 NICE = 10   # where SCHED_IDLE is refused: the os.nice increment
+DISCOVERY_PERIOD_S = 0.5  # wall seconds between two looks for new topics
+SERVICE_PERIOD_S = 0.25   # wall seconds between two turns of the executor (the parameter services)
 
 
 def yield_the_cpu() -> str:
@@ -341,12 +359,19 @@ def main(argv=None) -> int:
     executor.add_node(node)
 
     def loop():
-        next_poll = time.monotonic()
+        # discovery runs here and the executor serves only the parameter services, every SERVICE_PERIOD_S: an
+        # rclpy spin builds its wait set anew (about 1 ms of CPU), too dear for every poll
+        next_discovery = next_spin = 0.0
         while not stop.is_set() and rclpy.ok():
-            executor.spin_once(timeout_sec=max(0.0, next_poll - time.monotonic()))   # timers, services
-            if time.monotonic() >= next_poll:
-                node.poll()
-                next_poll = time.monotonic() + node.poll_period_s
+            now = time.monotonic()
+            if now >= next_discovery:
+                node.discover()
+                next_discovery = now + DISCOVERY_PERIOD_S
+            if now >= next_spin:
+                executor.spin_once(timeout_sec=0.0)
+                next_spin = now + SERVICE_PERIOD_S
+            node.poll()
+            time.sleep(node.poll_period_s)
 
     try:
         prof_dir = os.environ.get("BENCH_PROFILE_DIR")   # as the physics nodes (bench_nodes.run)
