@@ -199,3 +199,36 @@ def test_the_flattener_sends_one_message_per_degree_in_block_order_and_marks_a_l
     for topic in FLAT_TYPES:                        # block 1 again, far behind: a new run, sent at once
         flat.feed(topic, blocks[1][topic][0])
     assert [t for t, _ in out[sent:]] == [round((1 + j / 4) * 1e9) for j in range(4)]
+
+
+def test_the_benchmarks_frame_counter_counts_every_message_a_foxglove_server_sends():
+    """benchmarks/bench_live_view.py's client (``FrameCounter``) against a foxglove-sdk server in this process:
+    every message logged after its subscription is counted once, small and large frames (the 16- and 64-bit
+    WebSocket lengths), and it ends when the server stops."""
+    import time
+
+    import foxglove
+    from foxglove_client import FrameCounter
+
+    context = foxglove.Context()
+    server = foxglove.start_server(name="counter-test", host="127.0.0.1", port=0, context=context)
+    channel = foxglove.Channel("/probe", message_encoding="cdr", context=context,
+                               schema=foxglove.Schema(name="probe", encoding="ros2msg", data=b"uint8[] data\n"))
+    counter = FrameCounter(server.port, run_timeout_s=60)
+    counter.start()
+    deadline = time.monotonic() + 30
+    while not channel.has_sinks() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert channel.has_sinks(), counter.error
+    sizes = [10, 200, 70_000] * 50
+    for i, n in enumerate(sizes):
+        channel.log(bytes(n), log_time=i)
+    deadline = time.monotonic() + 30
+    while counter.received < len(sizes) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    server.stop()
+    counter.join(timeout=30)
+    assert counter.error is None
+    assert not counter.is_alive()
+    assert counter.received == len(sizes)
+    assert counter.bytes_received == sum(n + 13 for n in sizes)   # opcode, subscription id, log time, payload
