@@ -10,11 +10,13 @@
 * **Polled, not woken per message.**  The subscriptions belong to a callback group the executor never waits on
   (``PolledGroup``); every ``poll_period_s`` (0.05 s) the node takes what each reader holds (at most ``depth``
   per topic) and forwards it: a reader woken per message costs the graph more RTF than DDS delivering to it
-  (measured in docs/performance.md).
+  (measured in docs/performance.md). The executor, in a thread of its own, serves only the parameter services.
 * **Raw channels.** Each topic becomes a Foxglove channel of the same name, message encoding ``cdr``,
   schema = the ``ros2msg`` definition rosbag2 stores (``bench_bag.format.full_definition``: the .msg text and
   its dependencies), so the Foxglove app decodes them like a ROS 2 bag.  Log time: the message's simulation
-  stamp for stamped types (``bench_bag.order``), else the live view's clock.
+  stamp for stamped types (``bench_bag.order``, /clock included), else the last such stamp forwarded (the wall
+  clock before the first). ``use_sim_time`` is forced off: rclpy's /clock subscription would wake the process
+  for every sample.
 * **The per-degree channel** (``flatten``, default on).  A block message carries K samples per field; Foxglove's
   Plot would only show its first sample per message.  From the block topics (shaft, brake, air path, pump,
   cylinders) the live view also publishes ``/live/degrees``: one small CDR message per degree for the whole
@@ -34,12 +36,14 @@ import functools
 import math
 import signal
 import sys
+import threading
 import time
 
 import numpy as np
 import rclpy
 from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from bench_bag import format as fmt
@@ -222,7 +226,11 @@ class LiveView(Node):
     """Discovers the bench topics and forwards them to a Foxglove WebSocket server (see the module doc)."""
 
     def __init__(self, **kwargs) -> None:
-        super().__init__("live_view", **kwargs)
+        # use_sim_time off: rclpy's own /clock subscription would wake the executor for every /clock sample; the
+        # simulation time comes from the stamps the node forwards instead (``on_message``)
+        overrides = [*kwargs.pop("parameter_overrides", []), Parameter("use_sim_time", value=False)]
+        super().__init__("live_view", parameter_overrides=overrides, **kwargs)
+        self.sim_time_ns: int | None = None   # the last simulation stamp forwarded (/clock, block stamps)
         import foxglove
 
         declare = functools.partial(parameters.declare, self, read_only=True)
@@ -298,8 +306,10 @@ class LiveView(Node):
 
     def on_message(self, topic: str, type_name: str, raw: bytes, *, stamped: bool, flat: bool) -> None:
         t = bag_order.stamp_ns(raw) if stamped else None
-        if t is None:
-            t = self.get_clock().now().nanoseconds
+        if t is not None:
+            self.sim_time_ns = t
+        else:                 # not stamped: at the last simulation stamp forwarded, else the wall clock
+            t = self.sim_time_ns if self.sim_time_ns is not None else self.get_clock().now().nanoseconds
         self.channels[topic].log(bytes(raw), log_time=t)
         self.messages_forwarded += 1
         if flat:
@@ -324,7 +334,6 @@ class LiveView(Node):
 
 NICE = 10   # where SCHED_IDLE is refused: the os.nice increment
 DISCOVERY_PERIOD_S = 0.5  # wall seconds between two looks for new topics
-SERVICE_PERIOD_S = 0.25   # wall seconds between two turns of the executor (the parameter services)
 
 
 def yield_the_cpu() -> str:
@@ -355,21 +364,20 @@ def main(argv=None) -> int:
         signal.signal(sig, lambda *_: stop.set())
     node = LiveView()
     print(f"live_view: runs under {policy} (yields the cores to the physics)", flush=True)
+    # the executor serves only the parameter services, in a thread of its own that sleeps until a request
+    # comes (an rclpy spin builds its wait set anew, ~1 ms of CPU: too dear for every poll); discovery and the
+    # polls run in the main thread
     executor = make_executor("single")
     executor.add_node(node)
+    services = threading.Thread(target=executor.spin, name="live_view services", daemon=True)
+    services.start()
 
     def loop():
-        # discovery runs here and the executor serves only the parameter services, every SERVICE_PERIOD_S: an
-        # rclpy spin builds its wait set anew (about 1 ms of CPU), too dear for every poll
-        next_discovery = next_spin = 0.0
+        next_discovery = 0.0
         while not stop.is_set() and rclpy.ok():
-            now = time.monotonic()
-            if now >= next_discovery:
+            if time.monotonic() >= next_discovery:
                 node.discover()
-                next_discovery = now + DISCOVERY_PERIOD_S
-            if now >= next_spin:
-                executor.spin_once(timeout_sec=0.0)
-                next_spin = now + SERVICE_PERIOD_S
+                next_discovery = time.monotonic() + DISCOVERY_PERIOD_S
             node.poll()
             time.sleep(node.poll_period_s)
 
@@ -389,6 +397,8 @@ def main(argv=None) -> int:
         print(f"live_view: {node.messages_forwarded} messages forwarded"
               + (f", {flat.incomplete} degree blocks with a topic lost" if flat is not None else "")
               + f" (process CPU {time.process_time():.2f} s)", flush=True)
+        executor.shutdown(timeout_sec=5.0)
+        services.join(timeout=5.0)
         node.close()
         node.destroy_node()
         rclpy.try_shutdown()
