@@ -232,3 +232,45 @@ def test_the_benchmarks_frame_counter_counts_every_message_a_foxglove_server_sen
     assert not counter.is_alive()
     assert counter.received == len(sizes)
     assert counter.bytes_received == sum(n + 13 for n in sizes)   # opcode, subscription id, log time, payload
+
+
+def test_an_unstamped_message_is_logged_at_the_last_simulation_stamp_forwarded(tmp_path):
+    """The live view runs with use_sim_time off (rclpy's /clock subscription would wake it per sample): a
+    message without a stamp goes out at the last simulation stamp it forwarded (here a /clock sample), and at
+    the wall clock before any. Read back from an MCAP sink of the node's Foxglove context."""
+    import time
+
+    import foxglove
+    import rclpy
+    from mcap.reader import make_reader
+    from rclpy.parameter import Parameter
+    from rclpy.serialization import serialize_message
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import String
+
+    from bench_nodes.live_view import LiveView
+
+    rclpy.init()
+    try:
+        node = LiveView(parameter_overrides=[Parameter("port", value=0)])
+        assert node.get_parameter("use_sim_time").value is False
+        sink = foxglove.open_mcap(tmp_path / "live.mcap", context=node.fox_context)
+        for topic, name in (("/clock", "rosgraph_msgs/msg/Clock"), ("/note", "std_msgs/msg/String")):
+            node.channels[topic] = foxglove.Channel(topic, message_encoding="cdr", context=node.fox_context,
+                                                    schema=foxglove.Schema(name=name, encoding="ros2msg", data=b""))
+        note = serialize_message(String(data="lever moved"))
+        clock = Clock()
+        clock.clock.sec, clock.clock.nanosec = 12, 500_000_000
+        wall_ns = time.time_ns()
+        node.on_message("/note", "std_msgs/msg/String", note, stamped=False, flat=False)
+        node.on_message("/clock", "rosgraph_msgs/msg/Clock", serialize_message(clock), stamped=True, flat=False)
+        node.on_message("/note", "std_msgs/msg/String", note, stamped=False, flat=False)
+        sink.close()
+        node.close()
+        node.destroy_node()
+    finally:
+        rclpy.shutdown()
+    with open(tmp_path / "live.mcap", "rb") as f:
+        logged = [(ch.topic, m.log_time) for _, ch, m in make_reader(f).iter_messages(log_time_order=False)]
+    assert logged[0][0] == "/note" and abs(logged[0][1] - wall_ns) < 60e9
+    assert logged[1:] == [("/clock", 12_500_000_000), ("/note", 12_500_000_000)]
