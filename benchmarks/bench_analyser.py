@@ -37,9 +37,11 @@ def _blocks(block_deg: int, cycles: int):
 
 def measure(block_deg: int, cycles: int, publisher=None) -> dict[str, float]:
     """CPU ms per block of (feed, plant balance, messages) over ``cycles`` engine cycles after a warm-up pass."""
-    from bench_nodes.analyser import rates_msgs
     from bench_msgs.msg import AvailabilityRates
-    from bench_wire import convert
+
+    from bench_nodes.analyser import rates_wire
+    from bench_wire.codec import MessageCodec
+    from bench_wire.header import Header
 
     engine, blocks = _blocks(block_deg, cycles)
     best = {}
@@ -48,16 +50,16 @@ def measure(block_deg: int, cycles: int, publisher=None) -> dict[str, float]:
         balance = PlantBalance(PlantBalanceParams.from_engine(engine))
         balance.start(BlockParts(blocks[0].cylinders, blocks[0].air, blocks[0].shaft))
         spent = dict.fromkeys(("feed", "balance", "messages"), 0.0)
-        for b in blocks[1:]:
+        codec = MessageCodec(AvailabilityRates)
+        for n, b in enumerate(blocks[1:], 1):
             c0 = time.process_time()
             rates = [a.feed(c)[0] for a, c in zip(analysers, b.cylinders)]
             c1 = time.process_time()
             balance.feed(BlockParts(b.cylinders, b.air, b.shaft), rates)
             c2 = time.process_time()
+            header = Header.make(n, 0, block_deg, 0.0)
             for i, r in enumerate(rates, 1):
-                out = AvailabilityRates(cylinder=i)
-                out.crank_angle_deg = convert.to_seq(r.crank_angle_deg)
-                out.main, out.pre = rates_msgs(r)
+                out = rates_wire(codec, header, i, r)      # as the node does
                 if publisher is not None:
                     publisher.publish(out)
             c3 = time.process_time()

@@ -30,8 +30,8 @@ from bench_nodes import parameters
 from bench_nodes.limit_monitor import LimitMonitor, declare_limits
 from bench_nodes.observer import ObserverNode, run_observer
 from bench_wire import convert, topics
-from bench_wire.codec import RecordCodec
-from bench_wire.header import read_header
+from bench_wire.codec import MessageCodec, RecordCodec
+from bench_wire.header import Header, read_header
 from sim_core.records import AirPathOutput, CylinderOutput, ShaftOutput
 from sim_core.run import snapshot as snapshots
 from sim_core.run.engine_config import DEFAULT_ENGINE_FILE, EngineConfig
@@ -39,29 +39,49 @@ from sim_core.second_law.availability import AvailabilityAnalyser
 from sim_core.second_law.plant_balance import BlockParts, PlantBalance, PlantBalanceParams
 
 TERM_FIELDS = ("work", "heat", "fuel", "control_volume", "irreversibility", "irreversibility_entropy")
+_EMPTY = np.zeros(0)
+
+
+def _flat(a) -> np.ndarray:
+    """float64, 1-D, contiguous (None: empty)."""
+    return _EMPTY if a is None else np.ascontiguousarray(a, dtype=np.float64).reshape(-1)
 
 
 def _seq(a) -> list:
-    return convert.to_seq(np.asarray(a, dtype=np.float64).reshape(-1))
+    return convert.to_seq(_flat(a))
 
 
-def terms_msg(chamber, flows: tuple | None = None) -> AvailabilityTerms:
-    """AvailabilityTerms from a sim_core ChamberTerms and its (intake, exhaust, throat) flow terms. Without
-    ``flows`` (the prechamber: constant volume, no valves, its throat term the main's negative) the work and
-    flow arrays stay empty (docs/interfaces.md)."""
-    msg = AvailabilityTerms()
-    for name in TERM_FIELDS if flows is not None else TERM_FIELDS[1:]:
-        setattr(msg, f"{name}_j", _seq(getattr(chamber, name)))
-    if flows is not None:
-        msg.intake_flow_j, msg.exhaust_flow_j, msg.throat_flow_j = (_seq(f) for f in flows)
-    return msg
+def term_arrays(terms) -> dict:
+    """{message path: per-degree array} of a sim_core CylinderTerms as AvailabilityRates carries it: the main
+    chamber's terms with intake in, exhaust out and the throat flow prechamber -> main into it; the
+    prechamber's without work and flow arrays (constant volume, no valves, its throat term the main's negative:
+    they stay empty, docs/interfaces.md). The whole cylinder is main + pre."""
+    out = {f"main.{name}_j": getattr(terms.main, name) for name in TERM_FIELDS}
+    out.update({"main.intake_flow_j": terms.intake_flow, "main.exhaust_flow_j": terms.exhaust_flow,
+                "main.throat_flow_j": terms.throat_flow})
+    out.update({f"pre.{name}_j": getattr(terms.pre, name) for name in TERM_FIELDS[1:]})
+    return out
 
 
-def rates_msgs(terms):
-    """(main, pre) AvailabilityTerms of a CylinderTerms: intake in, exhaust out, throat prechamber -> main into
-    the main chamber; the whole cylinder is main + pre."""
-    return (terms_msg(terms.main, (terms.intake_flow, terms.exhaust_flow, terms.throat_flow)),
-            terms_msg(terms.pre))
+def rates_msgs(terms) -> tuple[AvailabilityTerms, AvailabilityTerms]:
+    """(main, pre) AvailabilityTerms of a CylinderTerms (``term_arrays``)."""
+    chambers = {"main": AvailabilityTerms(), "pre": AvailabilityTerms()}
+    for path, values in term_arrays(terms).items():
+        chamber, field = path.split(".")
+        setattr(chambers[chamber], field, _seq(values))
+    return chambers["main"], chambers["pre"]
+
+
+def rates_wire(codec: MessageCodec, header: Header, cylinder: int, terms) -> bytes:
+    """/analyser/rates straight to CDR bytes with bench_wire's codec (``codec`` = MessageCodec(AvailabilityRates)):
+    the bytes ``encode_message`` gives for the message ``rates_msgs`` fills, at a fifth of its CPU."""
+    prefix = {"header.stamp.sec": header.sec, "header.stamp.nanosec": header.nanosec,
+              "header.block_index": header.block_index, "header.start_deg": header.start_deg,
+              "header.n_deg": header.n_deg, "cylinder": cylinder}
+    arrays = term_arrays(terms)
+    arrays["crank_angle_deg"] = terms.crank_angle_deg
+    return codec.encode_arrays(tuple(prefix[name] for name in codec.prefix_names),
+                               [_flat(arrays.get(leaf.path)) for leaf in codec.body])
 
 
 def _summed(obj):
@@ -113,6 +133,7 @@ class AnalyserNode(ObserverNode):
         self.monitor = LimitMonitor(self, declare_limits(self), reaction_delay_blocks=2)
         self.diag_pub = self.gated_publisher(DiagnosticArray, topics.DIAGNOSTICS)
         self.codec = RecordCodec(CylinderOutput, CylinderState)
+        self.rates_codec = MessageCodec(AvailabilityRates)
         self.shaft_codec = RecordCodec(ShaftOutput, ShaftState, BrakeState)
         self.air_codec = RecordCodec(AirPathOutput, AirPathState)
         self.blocks: dict[int, dict] = {}      # block index -> parts received (cylinder records and rates, raw)
@@ -139,11 +160,7 @@ class AnalyserNode(ObserverNode):
         rates, cycles = self.analysers[index].feed(record)
         stamp = convert.time_msg(header.stamp_s)
         if rates is not None:
-            out = AvailabilityRates(cylinder=index)
-            convert.set_header(out, header)
-            out.crank_angle_deg = _seq(rates.crank_angle_deg)
-            out.main, out.pre = rates_msgs(rates)
-            self.rates_pub.publish(out)
+            self.rates_pub.publish(rates_wire(self.rates_codec, header, index, rates))
         for result in cycles:
             self.cycle_pub.publish(cycle_msg(result, stamp))
         self._part(header.block_index, index, (record, rates))
