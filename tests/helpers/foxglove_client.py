@@ -153,13 +153,14 @@ class FrameCounter(threading.Thread):
         self.received = 0
         self.bytes_received = 0
         self.channels: dict[int, str] = {}     # channel id -> topic
+        self._subscriptions = 0                # subscription ids handed out (1, 2, ...)
         self.error: BaseException | None = None
 
     def run(self) -> None:
         if self.sched_idle:
             os.sched_setscheduler(threading.get_native_id(), os.SCHED_IDLE, os.sched_param(0))
         try:
-            self._count(self._connect())
+            self._count(*self._connect())
         except BaseException as exc:  # reported by the caller
             self.error = exc
 
@@ -189,8 +190,7 @@ class FrameCounter(threading.Thread):
         head, _, rest = reply.partition(b"\r\n\r\n")
         if not head.startswith(b"HTTP/1.1 101"):
             raise ConnectionError(f"WebSocket handshake refused: {head.splitlines()[0]!r}")
-        self._rest = rest
-        return sock
+        return sock, rest   # rest: what came after the handshake's reply
 
     def _send(self, sock, opcode: int, payload: bytes) -> None:
         mask = os.urandom(4)
@@ -202,8 +202,8 @@ class FrameCounter(threading.Thread):
         sock.sendall(head + mask + body)
 
     def _subscribe(self, sock, channel_ids) -> None:
-        subs = [{"id": len(self._sub_ids) + i + 1, "channelId": c} for i, c in enumerate(channel_ids)]
-        self._sub_ids += list(channel_ids)
+        subs = [{"id": self._subscriptions + i + 1, "channelId": c} for i, c in enumerate(channel_ids)]
+        self._subscriptions += len(subs)
         self._send(sock, 0x1, json.dumps({"op": "subscribe", "subscriptions": subs}).encode())
 
     def _on_text(self, sock, text: bytes) -> None:
@@ -217,10 +217,9 @@ class FrameCounter(threading.Thread):
             time.sleep(0.05)   # advertised before the server could take a subscription (see FoxgloveClient)
             self._subscribe(sock, [int(op["message"][len(UNKNOWN_CHANNEL):])])
 
-    def _count(self, sock) -> None:
-        self._sub_ids: list[int] = []
+    def _count(self, sock, rest: bytes) -> None:
         sock.settimeout(self.run_timeout_s)
-        buf, pos = bytearray(self._rest), 0
+        buf, pos = bytearray(rest), 0
         try:
             while True:
                 while True:                          # every whole frame in buf

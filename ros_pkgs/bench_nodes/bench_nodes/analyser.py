@@ -73,15 +73,12 @@ def rates_msgs(terms) -> tuple[AvailabilityTerms, AvailabilityTerms]:
 
 
 def rates_wire(codec: MessageCodec, header: Header, cylinder: int, terms) -> bytes:
-    """/analyser/rates straight to CDR bytes with bench_wire's codec (``codec`` = MessageCodec(AvailabilityRates)):
-    the bytes ``encode_message`` gives for the message ``rates_msgs`` fills, at a fifth of its CPU."""
-    prefix = {"header.stamp.sec": header.sec, "header.stamp.nanosec": header.nanosec,
-              "header.block_index": header.block_index, "header.start_deg": header.start_deg,
-              "header.n_deg": header.n_deg, "cylinder": cylinder}
+    """/analyser/rates straight to CDR bytes with bench_wire's codec (``codec`` = MessageCodec(AvailabilityRates):
+    the header, then ``cylinder``, then the sequences): the bytes ``encode_message`` gives for the message
+    ``rates_msgs`` fills, at a fifth of its CPU."""
     arrays = term_arrays(terms)
     arrays["crank_angle_deg"] = terms.crank_angle_deg
-    return codec.encode_arrays(tuple(prefix[name] for name in codec.prefix_names),
-                               [_flat(arrays.get(leaf.path)) for leaf in codec.body])
+    return codec.encode_arrays((*header.wire_values, cylinder), [_flat(arrays.get(leaf.path)) for leaf in codec.body])
 
 
 def _summed(obj):

@@ -291,8 +291,7 @@ class _Part:
 
     def encode(self, record, header: Header | None, kw: dict) -> bytes:
         c = self.codec
-        pre = (header.sec, header.nanosec, header.block_index, header.start_deg, header.n_deg) \
-            if c.has_header else ()
+        pre = header.wire_values if c.has_header else ()
         if self.prefix_sources:
             vals = []
             for path, name, default in self.prefix_sources:

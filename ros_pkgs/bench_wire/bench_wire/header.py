@@ -28,6 +28,12 @@ class Header(NamedTuple):
         return cls.make(window.index + 1, window.start_deg, window.n_deg, start_time_s)
 
     @property
+    def wire_values(self) -> tuple:
+        """The values in the wire order of BlockHeader (stamp.sec, stamp.nanosec, block_index, start_deg,
+        n_deg): a message codec's first five prefix scalars."""
+        return self.sec, self.nanosec, self.block_index, self.start_deg, self.n_deg
+
+    @property
     def stamp_s(self) -> float:
         """Like convert.time_seconds."""
         return self.sec + self.nanosec * 1e-9
