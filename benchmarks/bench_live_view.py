@@ -1,14 +1,17 @@
-"""What the live view costs the node graph: RTF without and with ``bench_nodes.live_view`` (a Foxglove client
-connected and subscribed to every channel, raw and per-degree).
+"""What the live view costs the node graph: RTF of the physics + the recorder (full profile, as ``bench up``
+records) without and with the live view, a Foxglove client connected and subscribed to every channel.
 
-    .venv/bin/python benchmarks/bench_live_view.py [--cycles 40] [--block-deg 10] [--repeat 3] [--modes raw,flatten]
+    .venv/bin/python benchmarks/bench_live_view.py [--cycles 40] [--block-deg 10] [--repeat 3]
+                                                   [--modes recorder,node,node-raw]
 
-RTF = simulated time / the dyno's block-exchange wall time (bench_graph.py's measure). Runs alternate
-without / with, to share the machine's noise. The client stands for the Foxglove app, which would run on
-another machine; here it shares the bench's cores, so by default it is ``FrameCounter`` (subscribes to every
-channel and counts the frames, ~3 µs of CPU a frame, its thread under SCHED_IDLE); ``--client tornado`` takes
-the tests' tornado client at nice +10 instead (~75 µs a frame: most of what the first figures of
-docs/performance.md charged to the live view). Prints figures; asserts nothing.
+Modes: ``recorder`` = the recorder serves what it records (``--live``: what ``bench up --live`` runs);
+``node`` = the ``live_view`` node beside it (best-effort subscriptions of its own, raw + per-degree channels);
+``node-raw`` = that node with the raw channels only. RTF = simulated time / the dyno's block-exchange wall time
+(bench_graph.py's measure). Runs alternate without / with, to share the machine's noise. The client stands for
+the Foxglove app, which would run on another machine; here it shares the bench's cores, so by default it is
+``FrameCounter`` (subscribes to every channel and counts the frames, ~3 µs of CPU a frame, its thread under
+SCHED_IDLE); ``--client tornado`` takes the tests' tornado client at nice +10 instead (~75 µs a frame).
+Prints figures; asserts nothing.
 """
 from __future__ import annotations
 
@@ -34,7 +37,8 @@ def _free_port() -> int:
 
 
 def run_once(plant, cycles: int, live: str, tmp: Path, client_kind: str = "counter") -> tuple[float, int]:
-    """One graph run; ``live``: "" (no live view), "raw" or "flatten" (raw + per-degree channels)."""
+    """One graph run of the physics and the recorder; ``live``: "" (no live view), "recorder", "node" or
+    "node-raw" (see the module doc)."""
     from foxglove_client import FoxgloveClient, FrameCounter
 
     from bench_bringup import graph, launcher
@@ -43,14 +47,17 @@ def run_once(plant, cycles: int, live: str, tmp: Path, client_kind: str = "count
     run_dir = Path(tempfile.mkdtemp(dir=tmp))
     snap = snapshot.save(snapshot.take(plant), run_dir / "snapshot.pkl")
     n_blocks = cycles * 720 // plant.K
-    nodes, client = graph.physics_nodes(), None
+    client, port = None, None
     if live:
         port = _free_port()
         client = (FrameCounter(port, run_timeout_s=600, sched_idle=True) if client_kind == "counter" else
                   FoxgloveClient(port, None, run_timeout_s=600, nice=10))
         client.start()
-        nodes.append(graph.live_view_node(port, flatten=live == "flatten"))
-    run = launcher.launch_graph(nodes, snap, n_blocks, log_dir=run_dir)
+    nodes = graph.physics_nodes() + [graph.recorder_node([], "full", port if live == "recorder" else None)]
+    if live.startswith("node"):
+        nodes.append(graph.live_view_node(port, flatten=live == "node"))
+    recording = launcher.Recording(run_dir / "bag", {})
+    run = launcher.launch_graph(nodes, snap, n_blocks, recording=recording, log_dir=run_dir)
     if not run.ok:
         raise RuntimeError({n: run.stderr[n][-500:] for n, rc in run.returncodes.items() if rc})
     wall = float(re.search(r"lockstep: dyno \d+ blocks in ([0-9.]+) s", run.stderr["dyno"]).group(1))
@@ -74,12 +81,12 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--client", choices=("counter", "tornado"), default="counter",
                     help="the frame counter under SCHED_IDLE, or the tests' tornado client at nice +10")
-    ap.add_argument("--modes", default="raw,flatten", help="runs with the live view, alternated with runs "
-                    "without it: raw (raw channels), flatten (raw + per-degree)")
+    ap.add_argument("--modes", default="recorder,node", help="runs with the live view, alternated with runs "
+                    "without it: recorder, node, node-raw (module doc)")
     args = ap.parse_args()
     plant = plant_at(1180.0, 75.0, args.block_deg)
-    what = {"none": "graph", "raw": "graph + live view (raw channels) + client",
-            "flatten": "graph + live view (raw + per-degree) + client"}
+    what = {"none": "physics + recorder", "recorder": "+ the recorder's live view + client",
+            "node": "+ live view node (raw + per-degree) + client", "node-raw": "+ live view node (raw) + client"}
     modes = ["none"] + [m for m in args.modes.split(",") if m != "none"]
     rtf = {m: [] for m in modes}
     with tempfile.TemporaryDirectory() as tmp:
@@ -92,9 +99,20 @@ def main() -> None:
     base = statistics.median(rtf["none"])
     for mode in modes[1:]:
         b = statistics.median(rtf[mode])
-        paired = statistics.median(1 - w / wo for w, wo in zip(rtf[mode], rtf["none"]))
+        costs = [1 - w / wo for w, wo in zip(rtf[mode], rtf["none"])]
         print(f"median RTF without {base:.3f}, {what[mode]} {b:.3f}: cost {100 * (base - b) / base:+.1f} % of RTF "
-              f"(median of the {len(rtf[mode])} run-by-run costs {100 * paired:+.1f} %)")
+              f"(run by run: median {100 * statistics.median(costs):+.1f} %, {mean_interval(costs)})")
+
+
+def mean_interval(costs: list[float]) -> str:
+    """'mean +x.x % (95 %: a .. b)' of the run-by-run costs, Student's t (single runs spread by +-10 % here)."""
+    from scipy import stats
+
+    mean = statistics.fmean(costs)
+    if len(costs) < 2:
+        return f"mean {100 * mean:+.1f} %"
+    half = stats.t.ppf(0.975, len(costs) - 1) * statistics.stdev(costs) / len(costs) ** 0.5
+    return f"mean {100 * mean:+.1f} % (95 %: {100 * (mean - half):+.1f} .. {100 * (mean + half):+.1f} %)"
 
 
 if __name__ == "__main__":

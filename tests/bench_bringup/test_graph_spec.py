@@ -61,11 +61,17 @@ def test_node_parameters_carry_the_gate_the_snapshot_and_the_run_length(tmp_path
     assert "expected_subscribers" not in launcher.node_parameters(by["bench_console"], nodes, snap, 42)
 
 
-def test_the_live_view_is_started_but_never_gates_the_graph():
+def test_the_live_view_is_the_recorders_when_it_records_everything_and_never_gates_the_graph():
     plain, live = graph.bench_graph(), graph.bench_graph(live_port=9001)
     assert _counts(plain) == _counts(live)
-    viewer = next(n for n in live if n.role == "viewer")
-    assert viewer.executable == "live_view" and viewer.parameters["port"] == 9001 and not viewer.subscribes
+    assert not any(n.role == "viewer" for n in live)
+    args = launcher.recorder_arguments(live, launcher.Recording(Path("/b"), {}))
+    assert args[-2:] == ["--live", "9001"] and "--live" not in launcher.recorder_arguments(
+        plain, launcher.Recording(Path("/b"), {}))
+    for nodes in (graph.bench_graph(live_port=9001, profile="lab"), graph.bench_graph(record=False, live_port=9001)):
+        viewer = next(n for n in nodes if n.role == "viewer")   # no recorder of the block topics: a node of its own
+        assert viewer.executable == "live_view" and viewer.parameters["port"] == 9001 and not viewer.subscribes
+        assert _counts(nodes) == _counts([n for n in nodes if n.role != "viewer"])
 
 
 def test_the_recorder_records_every_topic_once_and_the_observers_outputs():

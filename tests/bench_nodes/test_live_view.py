@@ -33,18 +33,9 @@ def _snapshot(tmp_path, block_deg=10):
     return snapshot.save(snapshot.take(plant), tmp_path / "snapshot.pkl")
 
 
-def test_a_foxglove_client_receives_decodable_bench_messages_while_the_graph_runs(tmp_path):
-    from bench_bringup import graph
-    from bench_bringup.launcher import launch_graph
-
-    snap = _snapshot(tmp_path)
-    port = _free_port()
-    wanted = [topics.SHAFT, topics.cylinder_state(1), PER_DEGREE]
-    client = FoxgloveClient(port, wanted, want=5)
-    client.start()
-    run = launch_graph(graph.physics_nodes() + [graph.live_view_node(port)], snap, 8 * 72, log_dir=tmp_path)
-    client.join(timeout=60)
-    log = (tmp_path / "live_view.log").read_text()
+def _served(run, client, log: str) -> None:
+    """The client got >= 5 messages of /shaft/state, /cylinder_1/state and the per-degree channel, each of which
+    decodes (rosbags' CDR) to a plausible record timed by its simulation stamp."""
     assert run.ok, {n: (rc, run.stderr[n][-2000:]) for n, rc in run.returncodes.items() if rc}
     assert client.error is None, f"{client.error!r}\n{log[-2000:]}"
     assert client.server_info is not None
@@ -90,8 +81,43 @@ def test_a_foxglove_client_receives_decodable_bench_messages_while_the_graph_run
     assert "messages forwarded" in log
 
 
+def test_a_foxglove_client_receives_decodable_bench_messages_while_the_graph_runs(tmp_path):
+    from bench_bringup import graph
+    from bench_bringup.launcher import launch_graph
+
+    snap = _snapshot(tmp_path)
+    port = _free_port()
+    client = FoxgloveClient(port, [topics.SHAFT, topics.cylinder_state(1), PER_DEGREE], want=5)
+    client.start()
+    run = launch_graph(graph.physics_nodes() + [graph.live_view_node(port)], snap, 8 * 72, log_dir=tmp_path)
+    client.join(timeout=60)
+    _served(run, client, (tmp_path / "live_view.log").read_text())
+
+
+def test_the_recorder_serves_what_it_records_to_a_foxglove_client(tmp_path):
+    """``bench up --live`` with the full profile: the recorder's own live server (``--live``), fed with the
+    messages it records; the served block messages are the recorded bytes."""
+    from bench_bag.reader import BagReader
+    from bench_bringup import graph
+    from bench_bringup.launcher import Recording, launch_graph
+
+    snap = _snapshot(tmp_path)
+    port = _free_port()
+    client = FoxgloveClient(port, [topics.SHAFT, topics.cylinder_state(1), PER_DEGREE], want=5)
+    client.start()
+    nodes = graph.physics_nodes() + [graph.recorder_node([], "full", live_port=port)]
+    run = launch_graph(nodes, snap, 8 * 72, recording=Recording(tmp_path / "bag", {}), log_dir=tmp_path)
+    client.join(timeout=60)
+    log = (tmp_path / "recorder.log").read_text()
+    _served(run, client, log)
+    assert f"recorder: Foxglove WebSocket server on ws://127.0.0.1:{port}" in log
+    with BagReader(tmp_path / "bag") as bag:
+        recorded = {bytes(data) for _, data, _, _ in bag.messages([topics.SHAFT])}
+    assert all(payload in recorded for _, payload in client.messages[topics.SHAFT])
+
+
 def test_the_foxglove_layout_plots_fields_that_exist():
-    from bench_nodes.live_view import DEGREES, FLAT_FIELDS, LIVE_PREFIX
+    from bench_nodes.live_server import DEGREES, FLAT_FIELDS, LIVE_PREFIX
     from bench_wire import messages
 
     layout = json.loads((ROOT / "config/foxglove_layout.json").read_text())
@@ -154,7 +180,7 @@ def test_the_flattener_sends_one_message_per_degree_in_block_order_and_marks_a_l
     """Block order, late samples dropped, a lost topic as NaN, a new run (a replay started again) taken up."""
     import numpy as np
 
-    from bench_nodes.live_view import FLAT_FIELDS, MAX_PENDING_BLOCKS, NEW_RUN_BLOCKS, RPM, Flattener, flat_schema
+    from bench_nodes.live_server import FLAT_FIELDS, MAX_PENDING_BLOCKS, NEW_RUN_BLOCKS, RPM, Flattener, flat_schema
     from bench_wire.messages import rclpy_class
 
     names = [line.split()[1] for line in flat_schema()[1].splitlines()]
@@ -237,7 +263,7 @@ def test_the_benchmarks_frame_counter_counts_every_message_a_foxglove_server_sen
 def test_an_unstamped_message_is_logged_at_the_last_simulation_stamp_forwarded(tmp_path):
     """The live view runs with use_sim_time off (rclpy's /clock subscription would wake it per sample): a
     message without a stamp goes out at the last simulation stamp it forwarded (here a /clock sample), and at
-    the wall clock before any. Read back from an MCAP sink of the node's Foxglove context."""
+    the wall clock before any. Read back from an MCAP sink of the node's Foxglove context (its LiveServer)."""
     import time
 
     import foxglove
@@ -254,17 +280,17 @@ def test_an_unstamped_message_is_logged_at_the_last_simulation_stamp_forwarded(t
     try:
         node = LiveView(parameter_overrides=[Parameter("port", value=0)])
         assert node.get_parameter("use_sim_time").value is False
-        sink = foxglove.open_mcap(tmp_path / "live.mcap", context=node.fox_context)
-        for topic, name in (("/clock", "rosgraph_msgs/msg/Clock"), ("/note", "std_msgs/msg/String")):
-            node.channels[topic] = foxglove.Channel(topic, message_encoding="cdr", context=node.fox_context,
-                                                    schema=foxglove.Schema(name=name, encoding="ros2msg", data=b""))
+        live = node.live
+        sink = foxglove.open_mcap(tmp_path / "live.mcap", context=live.context)
+        live.add_topic("/clock", "rosgraph_msgs/msg/Clock", Clock)
+        live.add_topic("/note", "std_msgs/msg/String", String)
         note = serialize_message(String(data="lever moved"))
         clock = Clock()
         clock.clock.sec, clock.clock.nanosec = 12, 500_000_000
         wall_ns = time.time_ns()
-        node.on_message("/note", "std_msgs/msg/String", note, stamped=False, flat=False)
-        node.on_message("/clock", "rosgraph_msgs/msg/Clock", serialize_message(clock), stamped=True, flat=False)
-        node.on_message("/note", "std_msgs/msg/String", note, stamped=False, flat=False)
+        live.forward("/note", note)
+        live.forward("/clock", serialize_message(clock))
+        live.forward("/note", note)
         sink.close()
         node.close()
         node.destroy_node()

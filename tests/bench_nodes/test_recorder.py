@@ -106,3 +106,32 @@ def test_recorder_records_every_discovered_topic_with_sim_time(node, tmp_path):
     assert times["/late/shaft"] == [(50 + k) * 10**9 + 7 for k in range(1, 6)]
     assert times["/late/text"] == [(100 + k) * 10**9 for k in range(1, 6)]
     assert run["log_time_clock"] == "sim"
+
+
+def test_a_live_view_that_cannot_start_leaves_the_recording_alone(node, tmp_path):
+    """``--live`` on a port another process holds: one line naming the address on stderr, and the bag is
+    recorded as without it."""
+    import socket
+
+    from std_msgs.msg import String
+
+    holder = socket.socket()
+    holder.bind(("127.0.0.1", 0))
+    holder.listen()
+    port = holder.getsockname()[1]
+    bag = tmp_path / "rec"
+    proc = rp.start(bag, "--topics", "/note", "--live", str(port))
+    try:
+        pub = node.create_publisher(String, "/note", QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        assert rp.wait_subscribed([pub])
+        for k in range(3):
+            pub.publish(String(data=f"note {k}"))
+        assert rp.wait_until(lambda: rp.live_message_count(bag) >= 3, 60.0), rp.live_message_count(bag)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+        holder.close()
+    assert proc.returncode == 0, err
+    assert f"recorder: no live view on 127.0.0.1:{port}" in err and "recording without it" in err
+    with BagReader(bag) as reader:
+        assert sum(1 for _ in reader.messages()) == 3

@@ -114,6 +114,10 @@ def bench_up(loaded, scenario_name: str, options: UpOptions = UpOptions()) -> Up
     print(f"bench up: graph of {sum(n.role == 'physics' for n in nodes)} physics nodes + "
           f"{sum(n.role in ('observer', 'recorder') for n in nodes)} for {n_cycles} cycles "
           f"(K = {sc.block_deg} deg){' -> ' + str(bag) if record else ''}", file=sys.stderr)
+    if options.live_port is not None:
+        host = "the recorder" if any(n.role == "recorder" and "--live" in n.arguments for n in nodes) else "live_view"
+        where = f"ws://127.0.0.1:{options.live_port}" if options.live_port else f"a free port ({host}'s log)"
+        print(f"bench up: live view ({host}) on {where}: Foxglove app, docs/live.md", file=sys.stderr)
     if options.domain is not None:  # the children inherit it (launcher: env = this process's environment)
         os.environ["ROS_DOMAIN_ID"] = str(options.domain)
     from bench_wire.qos import bench_environment

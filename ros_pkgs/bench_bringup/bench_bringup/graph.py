@@ -27,6 +27,7 @@ class NodeSpec:
     parameters: dict = field(default_factory=dict)   # fixed per-node ROS parameters (e.g. index)
     publishes: tuple = ()
     subscribes: tuple = ()                     # a topic twice = two subscriptions (the recorder's /clock)
+    arguments: tuple = ()                      # command-line options before --ros-args (the recorder's --live)
 
 
 def physics_nodes() -> list[NodeSpec]:
@@ -77,11 +78,11 @@ LAB_TOPICS = (topics.DAQ_CRANK, topics.DAQ_TIME, topics.DAQ_CYCLE, topics.STATUS
 PROFILES = ("full", "lab")
 
 
-def recorder_node(observers: list[NodeSpec], profile: str = "full") -> NodeSpec:
+def recorder_node(observers: list[NodeSpec], profile: str = "full", live_port: int | None = None) -> NodeSpec:
     """The recorder. Profile ``full``: every physical topic, /clock, the status, diagnostics and whatever the
     observers publish; ``lab``: LAB_TOPICS only. It subscribes to /clock once more for its sim-time clock, and to
     /shaft/state once more when it records it: its lag probe (bench_nodes.recorder_lag), which the dyno's start
-    gate must count too."""
+    gate must count too. ``live_port``: it also serves what it records to the Foxglove app (``--live``)."""
     if profile not in PROFILES:
         raise ValueError(f"profile = {profile!r}: must be one of {', '.join(PROFILES)}")
     recorded = (*PHYSICAL, topics.CLOCK, topics.STATUS, topics.DIAGNOSTICS, *(t for o in observers for t in o.publishes))
@@ -89,12 +90,13 @@ def recorder_node(observers: list[NodeSpec], profile: str = "full") -> NodeSpec:
     if profile == "lab":
         recorded = tuple(t for t in recorded if t in LAB_TOPICS)
     probe = (topics.SHAFT,) if topics.SHAFT in recorded else ()
-    return NodeSpec("recorder", "recorder", "recorder", subscribes=(*recorded, topics.CLOCK, *probe))
+    live = ("--live", str(int(live_port))) if live_port is not None else ()
+    return NodeSpec("recorder", "recorder", "recorder", subscribes=(*recorded, topics.CLOCK, *probe), arguments=live)
 
 
 def live_view_node(port: int, flatten: bool = True) -> NodeSpec:
-    """The Foxglove live view (bench_nodes.live_view): best-effort subscriptions of its own, so it subscribes to
-    nothing the start gates count and never holds the graph up (docs/live.md)."""
+    """The Foxglove live view as a node of its own (bench_nodes.live_view): best-effort subscriptions of its own,
+    so it subscribes to nothing the start gates count and never holds the graph up (docs/live.md)."""
     return NodeSpec("live_view", "live_view", "viewer", parameters={"port": int(port), "host": "127.0.0.1",
                                                                     "flatten": bool(flatten)})
 
@@ -106,12 +108,14 @@ def bench_graph(record: bool = True, observers: bool = True, console: bool = Tru
                 profile: str = "full", live_port: int | None = None,
                 daq_parameters: dict | None = None) -> list[NodeSpec]:
     """The nodes of a bench run: physics, the observers, the recorder (``profile``), the live view (on
-    ``live_port``) and the console."""
+    ``live_port``) and the console. The live view is the recorder's when it records the block topics (profile
+    full: the messages it takes anyway, so the graph delivers nothing more for it), else a node of its own."""
     obs = observer_nodes(daq_parameters) if observers else []
     nodes = physics_nodes() + obs
+    hosted = live_port is not None and record and profile == "full"
     if record:
-        nodes.append(recorder_node(obs, profile))
-    if live_port is not None:
+        nodes.append(recorder_node(obs, profile, live_port if hosted else None))
+    if live_port is not None and not hosted:
         nodes.append(live_view_node(live_port))
     if console:
         nodes.append(CONSOLE)

@@ -120,13 +120,14 @@ def node_command(node: NodeSpec, params: dict, arguments: list[str] = (), namesp
 
 def recorder_arguments(nodes: list[NodeSpec], recording: Recording, namespace: str = "") -> list[str]:
     """The recorder's options: the spec's topics (under ``namespace``), the physical ones as block topics (strays
-    are never recorded), the run metadata, its lag topic (under ``namespace``)."""
+    are never recorded), the run metadata, its lag topic (under ``namespace``), the spec's own (``--live``)."""
     meta = [a for k, v in recording.meta.items() for a in ("--meta", f"{k}={v}")]
     recorded = [namespaced(t, namespace) for t in graph.recorded_topics(nodes)]
     blocks = [namespaced(t, namespace) for t in graph.recorded_topics(nodes) if t in topics.BLOCK_PUBLISHER]
+    rec = next(n for n in nodes if n.role == "recorder")
     return (["--out", str(recording.bag), "--use-sim-time", "--topics", *recorded, *meta]
             + (["--block-topics", *blocks] if blocks else [])
-            + ["--lag-topic", namespaced("/recorder/lag", namespace)])
+            + ["--lag-topic", namespaced("/recorder/lag", namespace), *rec.arguments])
 
 
 def dump_stacks(proc: subprocess.Popen, wait_s: float = 1.0) -> None:

@@ -37,6 +37,11 @@ def add_record_arguments(p) -> None:
                         "never recorded; default /recorder/lag)")
     p.add_argument("--lag-period", type=float, default=1.0, metavar="S", help="period of the lag reports (wall "
                    "clock, default 1 s)")
+    p.add_argument("--live", nargs="?", type=int, const=8765, default=None, metavar="PORT",
+                   help="also serve what is recorded to the Foxglove app on a WebSocket server (default port 8765; "
+                        "0: any free port; docs/live.md)")
+    p.add_argument("--live-host", default="127.0.0.1", metavar="ADDRESS",
+                   help="address the live view listens on (default 127.0.0.1: this host only)")
     p.add_argument("--executor", choices=["events", "single"], default="events", help=argparse.SUPPRESS)
     p.add_argument("--ros-args", nargs=argparse.REMAINDER, default=None, help="ROS arguments (last)")
 
@@ -50,6 +55,8 @@ def check_record_options(args) -> None:
         raise ConfigError(f"--flush-period = {args.flush_period}: must be > 0")
     if getattr(args, "lag_period", 1.0) <= 0:
         raise ConfigError(f"--lag-period = {args.lag_period}: must be > 0")
+    if getattr(args, "live", None) is not None and not 0 <= args.live <= 65535:
+        raise ConfigError(f"--live {args.live}: a TCP port must be 0..65535")
     out = Path(args.out)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise ConfigError(f"--out {out}: exists (a bag is never overwritten)")

@@ -30,6 +30,10 @@
 * A write that fails (disk full: ENOSPC, or any other OSError) ends the recording: one line on stderr naming the
   bag and the cause, exit code 1, the file left as it is for ``bench recover`` (what was flushed before the
   failure is restored; docs/reliability.md).
+* Live view (``--live PORT``): every message recorded is also served to the Foxglove app
+  (``bench_nodes.live_server``: raw channels and the per-degree channel), from the bytes the recorder takes for
+  the bag anyway, so the graph delivers nothing more for it (what ``bench up --live`` uses; docs/live.md). A
+  server that cannot start or fails is reported on stderr and the recording goes on without it.
 * Stop: SIGINT/SIGTERM or ``stop()`` close the bag (summary, ``metadata.yaml``); the only stdout
   output is one summary line at close.
 """
@@ -39,6 +43,7 @@ import errno
 import re
 import signal
 import sys
+import time
 from pathlib import Path
 
 import rclpy
@@ -60,6 +65,7 @@ from bench_wire.messages import rclpy_class
 
 LOG_TIME_CLOCK = "log_time_clock"  # run-metadata key: "sim" (stamps, /clock) or "wall" (system time)
 LAG_TOPIC = "/recorder/lag"
+LIVE_PERIOD_S = 0.05   # wall seconds between two batches handed to the live server
 EXIT_WRITE_FAILED = 1
 
 
@@ -103,13 +109,13 @@ def is_hidden(topic: str) -> bool:
 
 class Recorder(Node):
     """Records into ``writer`` (a BagWriter; None: given later to ``start``). ``topics``: names to
-    record (None = all discovered)."""
+    record (None = all discovered); ``live``: a ``LiveServer`` that serves what is recorded (None: none)."""
 
     def __init__(self, writer: BagWriter | None, topics: list[str] | None = None, *, exclude: list[str] = (),
                  include_hidden: bool = False, depth: int = 1000, discovery_period_s: float = 0.5,
                  use_sim_time: bool = False, node_name: str = "recorder",
                  stop_event: StopFlag | None = None, block_topics: list[str] = (),
-                 lag_topic: str = LAG_TOPIC, lag_period_s: float = 1.0):
+                 lag_topic: str = LAG_TOPIC, lag_period_s: float = 1.0, live=None):
         # Only force use_sim_time on: "--ros-args -p use_sim_time:=true" must keep working.
         overrides = [Parameter("use_sim_time", value=True)] if use_sim_time else []
         super().__init__(node_name, parameter_overrides=overrides)
@@ -131,6 +137,8 @@ class Recorder(Node):
         self.last_lag: LagReport | None = None
         self.lag_topic = lag_topic
         self.lag_period_s = lag_period_s
+        self.live = live
+        self._live_batch: list = []   # (topic, bytes) recorded since the last forward_live()
         from diagnostic_msgs.msg import DiagnosticArray
 
         # never recorded (wall-clock timing); a keep-last 10 reliable topic nobody has to read
@@ -147,6 +155,8 @@ class Recorder(Node):
         self.create_timer(self.discovery_period_s, self.discover, clock=steady)
         self.create_timer(0.1, lambda: self._guarded(writer.maybe_flush), clock=steady)
         self.create_timer(self.lag_period_s, self.publish_lag, clock=steady)
+        if self.live is not None:
+            self.create_timer(LIVE_PERIOD_S, self.forward_live, clock=steady)
         self.discover()
 
     def _guarded(self, action, *args) -> None:
@@ -267,6 +277,8 @@ class Recorder(Node):
             qos = subscription_qos(offered, self.depth, keep_all=topic in self.block_topics)
             self._subs[topic] = self.create_subscription(cls, topic, callback, qos, raw=True)
             self.readers[self._subs[topic]] = callback
+            if self.live is not None:
+                self._serving(self.live.add_topic, topic, type_name, cls)
             if self._probe is None and topic in self.block_topics:
                 self._make_probe()
 
@@ -280,6 +292,24 @@ class Recorder(Node):
             self.lag.recorded(topic, h.block_index, h.sec * 1_000_000_000 + h.nanosec)
         t = bag_order.stamp_ns(data) if stamped else None
         self._guarded(self.writer.write, topic, data, self.get_clock().now().nanoseconds if t is None else t)
+        if self.live is not None:
+            self._live_batch.append((topic, data))
+
+    def forward_live(self) -> None:
+        """Hand what was recorded since the last call to the live server, in one go: its sender thread then
+        wakes once for the batch, not once for each of the ~4 000 messages a second of a K = 10 graph."""
+        batch, self._live_batch = self._live_batch, []
+        if self.live is not None:
+            self._serving(self.live.forward_all, batch)
+
+    def _serving(self, action, *args) -> None:
+        """Run a call into the live server; one that fails ends the live view (reported), never the recording."""
+        try:
+            action(*args)
+        except Exception as exc:   # noqa: BLE001 (whatever the server raises, the bag comes first)
+            print(f"recorder: the live view stopped: {exc!r}; the recording goes on", file=sys.stderr, flush=True)
+            live, self.live = self.live, None
+            live.close()
 
     def stop(self) -> None:
         """Ask the spin loop to end (thread- and signal-safe)."""
@@ -288,6 +318,22 @@ class Recorder(Node):
     @property
     def stopping(self) -> bool:
         return self._stop.is_set()
+
+
+def start_live_server(port: int | None, host: str = "127.0.0.1"):
+    """The recorder's ``LiveServer`` on ``port`` (None: no live view); one that cannot start is reported on
+    stderr and the recording goes on without it."""
+    if port is None:
+        return None
+    from bench_nodes.live_server import SERVER_LINE, LiveServer
+
+    try:
+        live = LiveServer(host, port)
+    except Exception as exc:   # noqa: BLE001 (a port taken, a missing package: the bag comes first)
+        print(f"recorder: no live view on {host}:{port}: {exc!r}; recording without it", file=sys.stderr, flush=True)
+        return None
+    print(f"recorder: {SERVER_LINE} {live.url}", file=sys.stderr, flush=True)
+    return live
 
 
 def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
@@ -312,12 +358,14 @@ def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
     writer = node = executor = None
     failed: OSError | None = None
     info = None
+    live = start_live_server(getattr(args, "live", None), getattr(args, "live_host", "127.0.0.1"))
     try:
         rclpy.init(args=ros_args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
         node = Recorder(None, args.topics, exclude=args.exclude, include_hidden=args.include_hidden,
                         depth=args.depth, use_sim_time=args.use_sim_time, stop_event=stop,
                         block_topics=getattr(args, "block_topics", []),
-                        lag_topic=getattr(args, "lag_topic", LAG_TOPIC), lag_period_s=getattr(args, "lag_period", 1.0))
+                        lag_topic=getattr(args, "lag_topic", LAG_TOPIC), lag_period_s=getattr(args, "lag_period", 1.0),
+                        live=live)
         meta[LOG_TIME_CLOCK] = "sim" if node.sim_time else "wall"  # a fact of the recording, not a --meta
         try:
             writer = BagWriter(args.out, run_metadata=meta, flush_period_s=args.flush_period,
@@ -334,6 +382,7 @@ def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
         if failed is None:
             # what DDS already delivered still goes into the bag, also a sample whose event was never dispatched
             drain(executor, lambda: writer.message_count, poll=lambda: take_reported(node, node.readers))
+            node.forward_live()
             failed = node.write_error
         if failed is None:
             try:
@@ -347,6 +396,10 @@ def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
             writer.abandon()   # no summary written to a failed disk; the interpreter must not try either
         if executor is not None:
             executor.remove_node(node)
+        if live is not None and (node is None or node.live is not None):   # (not closed at a failure already)
+            print(f"recorder: live view: {live.summary()} (recorder process CPU {time.process_time():.2f} s)",
+                  file=sys.stderr, flush=True)
+            live.close()
         if teardown:
             if node is not None:
                 node.destroy_node()
@@ -357,7 +410,7 @@ def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
         return EXIT_WRITE_FAILED
     size = (Path(args.out) / writer.file_name).stat().st_size
     print(f"recorder: {info['message_count']} messages on {len(info['topics_with_message_count'])} topics "
-          f"-> {args.out} ({size / 1e6:.1f} MB){lag}", flush=True)
+          f"-> {args.out} ({size / 1e6:.1f} MB){lag}; process CPU {time.process_time():.2f} s", flush=True)
     return 0
 
 
