@@ -1,7 +1,7 @@
 """``bench replay BAG [--rate R] [--topics T ...] [--live [PORT]] [--analyse-pressure DIR]``: republish a bag's
-topics and /clock, then exit; ``--live`` also serves them to the Foxglove app while they play
-(``bench_nodes.live_view``, docs/live.md); ``--analyse-pressure`` runs the pressure_analyser node on the
-replayed /daq/crank and /daq/time (a lab bag's measured pressure, docs/labdata.md) and writes its
+topics and /clock, then exit; ``--live`` also serves them to the Foxglove app while they play (the player's
+own server, ``bench_nodes.live_server``, docs/live.md); ``--analyse-pressure`` runs the pressure_analyser node on
+the replayed /daq/crank and /daq/time (a lab bag's measured pressure, docs/labdata.md) and writes its
 pressure_analysis.json into DIR."""
 from __future__ import annotations
 
@@ -11,13 +11,10 @@ from bench_nodes.options import add_replay_arguments
 
 HELP = "replay a bag: its topics with their recorded QoS, and /clock from the log times"
 READS_FILES = True   # a truncated or garbage input: one line of error, exit 2 (bench.cli)
-LIVE_PORT = 8765
 
 
 def add_arguments(p) -> None:
     add_replay_arguments(p)
-    p.add_argument("--live", nargs="?", type=int, const=LIVE_PORT, default=None, metavar="PORT",
-                   help=f"serve the replayed topics on a Foxglove WebSocket server (default port {LIVE_PORT})")
     p.add_argument("--analyse-pressure", metavar="DIR", help="analyse the replayed DAQ pressure per cycle (node "
                    "pressure_analyser; only /daq/crank and /daq/time are replayed unless --topics) into DIR")
     p.add_argument("--map", help="with --analyse-pressure: channel map of lab channel names (config/labdata/*.yaml)")
@@ -34,20 +31,11 @@ def run(args) -> int:
 
     check_replay_options(args)
     analyser = _start_pressure_analyser(args) if args.analyse_pressure else None
-    live = None
-    if getattr(args, "live", None) is not None:
-        from bench_nodes.live_view import start_process
-
-        live = start_process(args.live)
     try:
         return replay(args)
     except ValueError as exc:  # e.g. a bag without summary
         raise ConfigError(str(exc)) from None
     finally:
-        if live is not None:
-            from bench_nodes.live_view import stop_process
-
-            stop_process(live)
         if analyser is not None:
             _stop_pressure_analyser(analyser, args.analyse_pressure)
 

@@ -158,6 +158,44 @@ def test_bench_replay_live_serves_the_replayed_messages_byte_for_byte(tmp_path):
     assert all(p in recorded for p in got)
 
 
+def test_the_player_serves_every_replayed_message_to_a_client_subscribed_before_it_plays(tmp_path):
+    """``bench replay --live``: the player's own server gets what the player publishes, so a client that
+    subscribed before the replay gets every message, in order, byte for byte (a separate subscriber would miss
+    what goes out while it discovers the topics)."""
+    import time
+
+    import rclpy
+
+    from bag_samples import messages, topic_of, write_bag
+    from bench_bag.reader import BagReader
+    from bench_nodes.live_server import LiveServer
+    from bench_nodes.player import Player
+
+    items = messages(per_topic=40)
+    write_bag(tmp_path / "bag", items)
+    shaft = topic_of("bench_msgs/msg/ShaftState")
+    rclpy.init()
+    live = LiveServer(port=0, owner="player")
+    try:
+        with BagReader(tmp_path / "bag") as reader:
+            node = Player(reader, rate=0.0, live=live)
+            client = FoxgloveClient(live.port, [shaft], want=40)
+            client.start()
+            deadline = time.monotonic() + 60
+            while not live.subscribed(shaft) and time.monotonic() < deadline:
+                time.sleep(0.01)
+            assert live.subscribed(shaft), client.error
+            node.play()
+            client.join(timeout=60)
+            node.destroy_node()
+    finally:
+        live.close()
+        rclpy.shutdown()
+    assert client.error is None, repr(client.error)
+    assert [payload for _, payload in client.messages[shaft]] == [d for t, _, _, d, _ in items if t == shaft]
+    assert live.failed is None and live.messages_forwarded == len(items)
+
+
 FLAT_TYPES = {topics.SHAFT: "ShaftState", topics.BRAKE: "BrakeState", topics.AIRPATH: "AirPathState",
               topics.PUMP: "PumpState", **{topics.cylinder_state(i): "CylinderState" for i in range(1, 7)}}
 

@@ -132,6 +132,6 @@ def test_a_live_view_that_cannot_start_leaves_the_recording_alone(node, tmp_path
         out, err = proc.communicate(timeout=60)
         holder.close()
     assert proc.returncode == 0, err
-    assert f"recorder: no live view on 127.0.0.1:{port}" in err and "recording without it" in err
+    assert f"recorder: no live view on 127.0.0.1:{port}" in err and "going on without it" in err
     with BagReader(bag) as reader:
         assert sum(1 for _ in reader.messages()) == 3

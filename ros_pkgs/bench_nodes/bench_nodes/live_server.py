@@ -1,9 +1,10 @@
 """What the live view serves, whoever takes the messages: a Foxglove WebSocket server (``foxglove-sdk``) with a
 raw channel per bench topic and the per-degree channel, fed with the CDR bytes of each message as received.
 
-Two hosts take the messages for it (docs/live.md): the ``live_view`` node (its own best-effort subscriptions:
-beside any graph, ``bench replay --live``) and the recorder (``--live PORT``: the messages it takes for the bag
-anyway, so the graph delivers nothing more; what ``bench up --live`` uses when it records every topic).
+Three hosts hand it the messages (docs/live.md): the recorder (``--live PORT``: the messages it takes for the
+bag anyway, so the graph delivers nothing more; what ``bench up --live`` uses when it records every topic), the
+player (``bench replay --live``: the messages it publishes, none missed while a subscriber would discover the
+topics) and the ``live_view`` node (its own best-effort subscriptions, beside any running graph).
 
 * **Raw channels.** Each topic becomes a Foxglove channel of the same name, message encoding ``cdr``,
   schema = the ``ros2msg`` definition rosbag2 stores (``bench_bag.format.full_definition``: the .msg text and
@@ -18,10 +19,15 @@ anyway, so the graph delivers nothing more; what ``bench up --live`` uses when i
   degree (the shaft block of the same block index), so the per-degree pressures plot as time series.  One
   channel, not one per topic: a client subscribed to it gets K frames a block instead of 10 K.
 * The server's queue per client (``backlog`` messages) drops the oldest data when a client is slow.
+* **Batches** (``queue`` + ``flush``, what the recorder and the player use): the server's sender thread wakes
+  once a batch instead of once a message (~4 000 a second at K = 10).
+* **It never ends its host**: ``start`` reports a server that cannot start (a port in use) and returns None;
+  a queued call that fails later is reported once and ends the live view only.
 """
 from __future__ import annotations
 
 import math
+import sys
 import time
 
 import numpy as np
@@ -36,6 +42,7 @@ LIVE_PREFIX = "/live"
 MAX_PENDING_BLOCKS = 64
 NEW_RUN_BLOCKS = 4 * MAX_PENDING_BLOCKS   # a block index this far below the last one sent starts a new run
 SERVER_LINE = "Foxglove WebSocket server on"   # the line a host prints once the server listens
+BATCH_PERIOD_S = 0.05   # wall seconds between two batches a host hands over (``flush``)
 
 
 RPM = 30.0 / math.pi
@@ -206,10 +213,14 @@ class LiveServer:
     ``flatten``, the block topics of ``FLAT_FIELDS`` also per degree (``Flattener``). See the module doc."""
 
     def __init__(self, host: str = "127.0.0.1", port: int = DEFAULT_PORT, backlog: int = 4096,
-                 flatten: bool = True) -> None:
+                 flatten: bool = True, owner: str = "live_view") -> None:
         import foxglove
 
         self.host = host
+        self.owner = owner            # who hosts it, for its messages ("recorder", "player", "live_view")
+        self.failed: Exception | None = None
+        self._batch: list = []        # (topic, raw) queued since the last flush
+        self.next_flush = 0.0         # time.monotonic() when a host's next flush is due
         self.context = foxglove.Context()
         self.server = in_idle_thread(lambda: foxglove.start_server(
             name="virtual-test-bench", host=host, port=int(port), context=self.context,
@@ -225,6 +236,10 @@ class LiveServer:
 
     def serves(self, topic: str) -> bool:
         return topic in self._channels
+
+    def subscribed(self, topic: str) -> bool:
+        """Whether a client is subscribed to ``topic``'s channel."""
+        return topic in self._channels and self._channels[topic][0].has_sinks()
 
     def add_topic(self, topic: str, type_name: str, cls) -> None:
         """Serve ``topic`` (messages of ``type_name``, rclpy class ``cls``) from now on."""
@@ -254,11 +269,29 @@ class LiveServer:
         if flat:
             self.flattener.feed(topic, raw)
 
-    def forward_all(self, batch) -> None:
-        """``forward`` each ``(topic, raw)`` of ``batch`` that the server serves."""
-        for topic, raw in batch:
-            if topic in self._channels:
-                self.forward(topic, raw)
+    def queue(self, topic: str, raw) -> None:
+        """Keep a message of a served topic for the next ``flush``."""
+        if topic in self._channels and self.failed is None:
+            self._batch.append((topic, raw))
+
+    def flush(self) -> None:
+        """``forward`` what was queued since the last flush, in one go (see the module doc)."""
+        batch, self._batch = self._batch, []
+        self.next_flush = time.monotonic() + BATCH_PERIOD_S
+        self.guarded(lambda: [self.forward(topic, raw) for topic, raw in batch])
+
+    def guarded(self, action) -> None:
+        """Run ``action()``; one that fails ends the live view (one line on stderr), never its host."""
+        if self.failed is not None:
+            return
+        try:
+            action()
+        except Exception as exc:   # noqa: BLE001 (whatever the server raises, the host's own work comes first)
+            self.failed = exc
+            self._batch = []
+            print(f"{self.owner}: the live view stopped: {exc!r}; the {self.owner} goes on", file=sys.stderr,
+                  flush=True)
+            self.close()
 
     def _flat_channel(self, topic: str, cls) -> None:
         import foxglove
@@ -281,3 +314,17 @@ class LiveServer:
 
     def close(self) -> None:
         self.server.stop()
+
+
+def start(port: int | None, host: str = "127.0.0.1", owner: str = "recorder") -> LiveServer | None:
+    """A ``LiveServer`` for ``owner`` on ``host``:``port`` (None: no live view), announced on stderr
+    (``SERVER_LINE``); one that cannot start is reported there and None returned: the host goes on without."""
+    if port is None:
+        return None
+    try:
+        live = LiveServer(host, port, owner=owner)
+    except Exception as exc:   # noqa: BLE001 (a port in use, a missing package: the host's work comes first)
+        print(f"{owner}: no live view on {host}:{port}: {exc!r}; going on without it", file=sys.stderr, flush=True)
+        return None
+    print(f"{owner}: {SERVER_LINE} {live.url}", file=sys.stderr, flush=True)
+    return live

@@ -1,7 +1,7 @@
 """The ``live_view`` node: serves the bench topics live to the Foxglove app (``bench_nodes.live_server``: a raw
 channel per topic and the per-degree channel) from best-effort subscriptions of its own, beside any running graph
-and for ``bench replay --live``. ``bench up --live`` lets the recorder serve them instead (``--live``: the
-messages it takes anyway; docs/live.md).
+(and in ``bench up --live --profile lab``). ``bench up --live`` lets the recorder serve them, ``bench replay
+--live`` the player (``--live``: the messages they take or publish anyway; docs/live.md).
 
 * **An observer that never holds up the physics.** Every selected topic is subscribed raw (``raw=True``, the
   CDR bytes are forwarded as received, never deserialized for the raw channels) and **best effort, keep
@@ -18,7 +18,8 @@ messages it takes anyway; docs/live.md).
 
 Parameters: ``port`` (8765; 0 = any free port, printed), ``host`` (127.0.0.1), ``topics`` (default: every
 non-hidden topic discovered), ``flatten`` (true), ``depth`` (100), ``backlog`` (4096), ``poll_period_s`` (0.05).
-Wiring into a graph: ``bench_bringup.graph.live_view_node(port)``; outside one: ``start_process(port)``.
+Wiring into a graph: ``bench_bringup.graph.live_view_node(port)``; beside one:
+``python -m bench_nodes live_view --ros-args -p port:=8765`` (= ``ros2 run bench_nodes live_view``).
 """
 from __future__ import annotations
 
@@ -35,40 +36,10 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from bench_nodes import parameters
-from bench_nodes.child_process import stop_process  # noqa: F401 (bench up / replay stop the live view with it)
 from bench_nodes.live_server import DEFAULT_PORT, LIVE_PREFIX, SERVER_LINE, LiveServer
 from bench_nodes.lockstep import make_executor, take_pending
 from bench_nodes.stop_flag import StopFlag
 
-
-
-def process(port: int = DEFAULT_PORT, host: str = "127.0.0.1", name: str = "live_view",
-            flatten: bool = True) -> tuple[list[str], str]:
-    """``(command, name)`` of a live-view process outside a graph (``start_process``; in a graph the launcher
-    starts ``bench_bringup.graph.live_view_node``)."""
-    return ([sys.executable, "-m", "bench_nodes", "live_view", "--ros-args", "-r", f"__node:={name}",
-             "-p", f"port:={int(port)}", "-p", f"host:={host}", "-p", f"flatten:={'true' if flatten else 'false'}"],
-            name)
-
-
-def start_process(port: int = DEFAULT_PORT, host: str = "127.0.0.1", flatten: bool = True,
-                  timeout_s: float = 60.0, log=None):
-    """Start a live-view process and wait until its server listens; returns the ``Popen`` (stop it with
-    ``stop_process``). Its output goes to ``log`` (a file; default: inherited)."""
-    import subprocess
-
-    cmd, _ = process(port, host, flatten=flatten)
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=log, text=True, start_new_session=True)
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        line = proc.stdout.readline()
-        if not line:
-            break
-        if SERVER_LINE in line:
-            print(line.rstrip(), file=sys.stderr, flush=True)
-            return proc
-    stop_process(proc)
-    raise RuntimeError(f"live_view did not start its server on {host}:{port} (exit code {proc.returncode})")
 
 
 def live_qos(offered: list, depth: int) -> QoSProfile:

@@ -37,13 +37,22 @@ def add_record_arguments(p) -> None:
                         "never recorded; default /recorder/lag)")
     p.add_argument("--lag-period", type=float, default=1.0, metavar="S", help="period of the lag reports (wall "
                    "clock, default 1 s)")
-    p.add_argument("--live", nargs="?", type=int, const=8765, default=None, metavar="PORT",
-                   help="also serve what is recorded to the Foxglove app on a WebSocket server (default port 8765; "
-                        "0: any free port; docs/live.md)")
-    p.add_argument("--live-host", default="127.0.0.1", metavar="ADDRESS",
-                   help="address the live view listens on (default 127.0.0.1: this host only)")
+    add_live_arguments(p, "what is recorded")
     p.add_argument("--executor", choices=["events", "single"], default="events", help=argparse.SUPPRESS)
     p.add_argument("--ros-args", nargs=argparse.REMAINDER, default=None, help="ROS arguments (last)")
+
+
+def add_live_arguments(p, what: str) -> None:
+    p.add_argument("--live", nargs="?", type=int, const=8765, default=None, metavar="PORT",
+                   help=f"also serve {what} to the Foxglove app on a WebSocket server (default port 8765; 0: any "
+                        "free port; docs/live.md)")
+    p.add_argument("--live-host", default="127.0.0.1", metavar="ADDRESS",
+                   help="address the live view listens on (default 127.0.0.1: this host only)")
+
+
+def check_live_option(args) -> None:
+    if getattr(args, "live", None) is not None and not 0 <= args.live <= 65535:
+        raise ConfigError(f"--live {args.live}: a TCP port must be 0..65535")
 
 
 def check_record_options(args) -> None:
@@ -55,8 +64,7 @@ def check_record_options(args) -> None:
         raise ConfigError(f"--flush-period = {args.flush_period}: must be > 0")
     if getattr(args, "lag_period", 1.0) <= 0:
         raise ConfigError(f"--lag-period = {args.lag_period}: must be > 0")
-    if getattr(args, "live", None) is not None and not 0 <= args.live <= 65535:
-        raise ConfigError(f"--live {args.live}: a TCP port must be 0..65535")
+    check_live_option(args)
     out = Path(args.out)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise ConfigError(f"--out {out}: exists (a bag is never overwritten)")
@@ -74,6 +82,7 @@ def add_replay_arguments(p) -> None:
                    help="wait S seconds after creating the publishers (discovery; default 0.5)")
     p.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
                    help="wait up to S seconds until every replayed topic has a subscriber")
+    add_live_arguments(p, "the replayed messages")
     p.add_argument("--ros-args", nargs=argparse.REMAINDER, default=None, help="ROS arguments (last)")
 
 
@@ -82,6 +91,7 @@ def check_replay_options(args) -> None:
         raise ConfigError(f"bag not found: {args.bag}")
     if args.rate < 0:
         raise ConfigError(f"--rate = {args.rate}: must be >= 0")
+    check_live_option(args)
 
 
 def parse(prog: str, add, check, argv: list[str]):

@@ -16,6 +16,10 @@
   keeping order.  Either way a publisher never overruns its reliable subscribers: after every
   min(256, depth / 2) messages (every message for depth 1) it waits until they have acknowledged
   everything.  At the end every publisher waits for its acknowledgements, then the player exits.
+* Live view (``--live PORT``, ``bench replay --live``): what is published is also served to the Foxglove app
+  (``bench_nodes.live_server``), from the player's own bytes in batches every 0.05 s, so a client connected
+  before the replay starts misses nothing (a separate subscriber would miss what goes out while it discovers
+  the topics). The generated /clock is not served: every served message carries its own log time.
 """
 from __future__ import annotations
 
@@ -82,9 +86,10 @@ class Player(Node):
     """Publishers for the bag's topics; ``play()`` replays once."""
 
     def __init__(self, reader: BagReader, topics: list[str] | None = None, *, rate: float = 1.0,
-                 clock: bool = True, min_depth: int = 1000, node_name: str = "player"):
+                 clock: bool = True, min_depth: int = 1000, node_name: str = "player", live=None):
         super().__init__(node_name)
         self.reader = reader
+        self.live = live   # a LiveServer that serves what is published (None: none)
         self.rate = rate
         self.clock = clock
         wanted = None if topics is None else {t if t.startswith("/") else "/" + t for t in topics}
@@ -103,6 +108,8 @@ class Player(Node):
             qos = offer_qos(info.offered_qos_profiles, min_depth)
             self.pubs[name] = self.create_publisher(cls, name, qos)
             self._ack_every[name] = max(1, min(FLOW_CONTROL_EVERY, qos.depth // 2))
+            if live is not None:
+                live.guarded(lambda: live.add_topic(name, info.type, cls))
         self.clock_pub = None
         if clock:
             from rosgraph_msgs.msg import Clock
@@ -145,10 +152,16 @@ class Player(Node):
             pub = self.pubs[topic]
             pub.publish(bytes(data))
             self.published += 1
+            if self.live is not None:
+                self.live.queue(topic, data)
+                if time.monotonic() >= self.live.next_flush:
+                    self.live.flush()
             since_ack[topic] += 1
             if since_ack[topic] >= self._ack_every[topic]:
                 pub.wait_for_all_acked(ACK_TIMEOUT)
                 since_ack[topic] = 0
+        if self.live is not None:
+            self.live.flush()
         for pub in list(self.pubs.values()) + ([self.clock_pub] if self.clock_pub else []):
             pub.wait_for_all_acked(ACK_TIMEOUT)
         return self.published
@@ -169,9 +182,12 @@ def run(args, ros_args: list[str] | None = None) -> int:
     rclpy.init(args=ros_args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.append(True))
+    from bench_nodes import live_server
+
+    live = live_server.start(getattr(args, "live", None), getattr(args, "live_host", "127.0.0.1"), "player")
     try:
         with BagReader(args.bag) as reader:
-            node = Player(reader, args.topics, rate=args.rate, clock=not args.no_clock)
+            node = Player(reader, args.topics, rate=args.rate, clock=not args.no_clock, live=live)
             end = time.monotonic() + max(args.delay, 0.0)
             while not stop and time.monotonic() < end:
                 time.sleep(0.05)
@@ -185,6 +201,9 @@ def run(args, ros_args: list[str] | None = None) -> int:
                   f"{' (interrupted)' if stop else ''}", flush=True)
             node.destroy_node()
     finally:
+        if live is not None and live.failed is None:
+            print(f"player: live view: {live.summary()}", file=sys.stderr, flush=True)
+            live.close()
         rclpy.try_shutdown()
     return 130 if stop else 0
 

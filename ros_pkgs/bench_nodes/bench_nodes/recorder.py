@@ -65,7 +65,6 @@ from bench_wire.messages import rclpy_class
 
 LOG_TIME_CLOCK = "log_time_clock"  # run-metadata key: "sim" (stamps, /clock) or "wall" (system time)
 LAG_TOPIC = "/recorder/lag"
-LIVE_PERIOD_S = 0.05   # wall seconds between two batches handed to the live server
 EXIT_WRITE_FAILED = 1
 
 
@@ -138,7 +137,6 @@ class Recorder(Node):
         self.lag_topic = lag_topic
         self.lag_period_s = lag_period_s
         self.live = live
-        self._live_batch: list = []   # (topic, bytes) recorded since the last forward_live()
         from diagnostic_msgs.msg import DiagnosticArray
 
         # never recorded (wall-clock timing); a keep-last 10 reliable topic nobody has to read
@@ -156,7 +154,9 @@ class Recorder(Node):
         self.create_timer(0.1, lambda: self._guarded(writer.maybe_flush), clock=steady)
         self.create_timer(self.lag_period_s, self.publish_lag, clock=steady)
         if self.live is not None:
-            self.create_timer(LIVE_PERIOD_S, self.forward_live, clock=steady)
+            from bench_nodes.live_server import BATCH_PERIOD_S
+
+            self.create_timer(BATCH_PERIOD_S, self.live.flush, clock=steady)
         self.discover()
 
     def _guarded(self, action, *args) -> None:
@@ -278,7 +278,7 @@ class Recorder(Node):
             self._subs[topic] = self.create_subscription(cls, topic, callback, qos, raw=True)
             self.readers[self._subs[topic]] = callback
             if self.live is not None:
-                self._serving(self.live.add_topic, topic, type_name, cls)
+                self.live.guarded(lambda: self.live.add_topic(topic, type_name, cls))
             if self._probe is None and topic in self.block_topics:
                 self._make_probe()
 
@@ -293,23 +293,7 @@ class Recorder(Node):
         t = bag_order.stamp_ns(data) if stamped else None
         self._guarded(self.writer.write, topic, data, self.get_clock().now().nanoseconds if t is None else t)
         if self.live is not None:
-            self._live_batch.append((topic, data))
-
-    def forward_live(self) -> None:
-        """Hand what was recorded since the last call to the live server, in one go: its sender thread then
-        wakes once for the batch, not once for each of the ~4 000 messages a second of a K = 10 graph."""
-        batch, self._live_batch = self._live_batch, []
-        if self.live is not None:
-            self._serving(self.live.forward_all, batch)
-
-    def _serving(self, action, *args) -> None:
-        """Run a call into the live server; one that fails ends the live view (reported), never the recording."""
-        try:
-            action(*args)
-        except Exception as exc:   # noqa: BLE001 (whatever the server raises, the bag comes first)
-            print(f"recorder: the live view stopped: {exc!r}; the recording goes on", file=sys.stderr, flush=True)
-            live, self.live = self.live, None
-            live.close()
+            self.live.queue(topic, data)   # served in the next batch (LiveServer.flush, a timer)
 
     def stop(self) -> None:
         """Ask the spin loop to end (thread- and signal-safe)."""
@@ -318,22 +302,6 @@ class Recorder(Node):
     @property
     def stopping(self) -> bool:
         return self._stop.is_set()
-
-
-def start_live_server(port: int | None, host: str = "127.0.0.1"):
-    """The recorder's ``LiveServer`` on ``port`` (None: no live view); one that cannot start is reported on
-    stderr and the recording goes on without it."""
-    if port is None:
-        return None
-    from bench_nodes.live_server import SERVER_LINE, LiveServer
-
-    try:
-        live = LiveServer(host, port)
-    except Exception as exc:   # noqa: BLE001 (a port taken, a missing package: the bag comes first)
-        print(f"recorder: no live view on {host}:{port}: {exc!r}; recording without it", file=sys.stderr, flush=True)
-        return None
-    print(f"recorder: {SERVER_LINE} {live.url}", file=sys.stderr, flush=True)
-    return live
 
 
 def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
@@ -358,7 +326,9 @@ def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
     writer = node = executor = None
     failed: OSError | None = None
     info = None
-    live = start_live_server(getattr(args, "live", None), getattr(args, "live_host", "127.0.0.1"))
+    from bench_nodes import live_server
+
+    live = live_server.start(getattr(args, "live", None), getattr(args, "live_host", "127.0.0.1"), "recorder")
     try:
         rclpy.init(args=ros_args, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
         node = Recorder(None, args.topics, exclude=args.exclude, include_hidden=args.include_hidden,
@@ -382,7 +352,8 @@ def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
         if failed is None:
             # what DDS already delivered still goes into the bag, also a sample whose event was never dispatched
             drain(executor, lambda: writer.message_count, poll=lambda: take_reported(node, node.readers))
-            node.forward_live()
+            if live is not None:
+                live.flush()
             failed = node.write_error
         if failed is None:
             try:
@@ -396,7 +367,7 @@ def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
             writer.abandon()   # no summary written to a failed disk; the interpreter must not try either
         if executor is not None:
             executor.remove_node(node)
-        if live is not None and (node is None or node.live is not None):   # (not closed at a failure already)
+        if live is not None and live.failed is None:   # (closed at its failure already)
             print(f"recorder: live view: {live.summary()} (recorder process CPU {time.process_time():.2f} s)",
                   file=sys.stderr, flush=True)
             live.close()
