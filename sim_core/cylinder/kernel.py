@@ -505,17 +505,19 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out, 
                 out[O_SI, d] += dmi_t * (man_i[M_S] if dmi_t > 0.0 else s_main)
             if dme_t != 0.0:
                 out[O_SE, d] += dme_t * (s_main if dme_t > 0.0 else man_e[M_S])
-            s_pre = 0.0
-            if k2[K_XS] > 0.0 or dmt_t > 0.0:
-                s_pre = mix_s(k2[K_TP], k2[K_PP], mp) / Mp
             if dmt_t > 0.0:
-                out[O_ST, d] += dmt_t * s_pre
+                out[O_ST, d] += dmt_t * mix_s(k2[K_TP], k2[K_PP], mp) / Mp
             elif dmt_t < 0.0:
                 out[O_ST, d] += dmt_t * s_main
             if k2[K_XS] > 0.0:
-                if s_main == 0.0:
-                    s_main = mix_s(k2[K_TM], k2[K_PM], mm) / Mm
-                out[O_ST, d] += dt * k2[K_XS] * (s_pre - s_main)
+                # the turbulent exchange swaps equal masses at the throat, so both streams carry their entropy
+                # at one pressure there (the chambers' mean): each chamber then books only the thermal and
+                # composition mixing of what it receives (>= 0). At its own chamber's pressure, the stream that
+                # goes against the pressure difference would bring more entropy than it can keep at the higher
+                # pressure: a negative entropy generation there (up to 4 % of a chamber's I with a 60 mm
+                # prechamber), the cylinder's sum unchanged
+                p_x = 0.5 * (k2[K_PM] + k2[K_PP])
+                out[O_ST, d] += dt * k2[K_XS] * (mix_s(k2[K_TP], p_x, mp) / Mp - mix_s(k2[K_TM], p_x, mm) / Mm)
             # ---- friction at the sub-step midpoint
             f_piston = (k2[K_PM] - P[P_PCC]) * P[P_APIST] - P[P_MREC] * omega * omega * k2[K_D2S]
             lir = k2[K_LI] / P[P_LI]

@@ -649,3 +649,26 @@ def test_interleaved_cylinders_with_firing_offsets():
                                                          + run.cycles[5][-1].summary["work_j"]))
     for c in (1, 5):
         assert run.cycles[c][-1].summary["entropy_route_mismatch_pct"] < 1e-3
+
+
+@pytest.mark.validation
+@needs_cylinder
+@pytest.mark.parametrize("diameter_m", [0.043578, 0.060])
+def test_the_throat_exchange_leaves_no_negative_irreversibility_in_either_chamber(diameter_m):
+    """The turbulent throat exchange swaps equal masses at the throat: both streams carry their entropy at one
+    pressure, so each chamber books only the mixing of what it receives. Taken at its own chamber's pressure,
+    the stream going against the pressure difference made the entropy generation of the chamber it entered
+    negative for ~70 degrees: 6.8 % of I with the prechamber study's 60 mm (0.1 % at Table 1's 43.6 mm)."""
+    from cylinder_standalone import run_fixed
+
+    from sim_core.config import CONFIG_DIR
+    from sim_core.cylinder.cylinder import Cylinder, CylinderParams
+    from sim_core.run.scenario_config import load_scenario
+
+    loaded = load_scenario(CONFIG_DIR / "scenarios" / "steady.yaml", [f"engine.prechamber_diameter_m={diameter_m}"])
+    params = CylinderParams.from_engine_config(loaded.engine)
+    rec, _ = run_fixed(params, n_cycles=3, fuel_mass_kg=1.5e-4, block_deg=60)
+    s = analyse_run([rec], initial=Cylinder(params, 1).initial_output()).cycles[1][-1].summary
+    assert validate_summary(s) == [], validate_summary(s)
+    for key in ("negative_irreversibility_j", "negative_irreversibility_entropy_route_j"):
+        assert s[key] < 5e-4 * s["irreversibility_j"], (key, s[key], s["irreversibility_j"])   # < 0.05 % of I
