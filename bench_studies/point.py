@@ -13,6 +13,7 @@ physics inside, so a worker pays the import once.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import tempfile
@@ -29,10 +30,29 @@ CURVE_NAMES = ("phi_deg", "main_irreversibility_cum_j", "pre_irreversibility_cum
                "pre_fuel_cum_j", "main_p_bar", "pre_p_bar", "main_t_k", "pre_t_k")
 
 
-def point_key(config_hash: str) -> str:
-    """Content address of a point: the resolved input's hash (scenario keys + every engine section) and the
-    point format, so a point with the same resolved input is the same point whatever its spec or order."""
-    return hashlib.sha256(f"{POINT_FORMAT}:{config_hash}".encode()).hexdigest()[:20]
+CODE_PACKAGES = ("sim_core", "bench_studies", "bench_reports")   # the code that computes and stores a point
+
+
+@functools.lru_cache(maxsize=1)
+def code_hash() -> str:
+    """Hash of the code that computes a point: the path and bytes of every ``.py`` file of ``CODE_PACKAGES``
+    (this checkout's, as imported). A point cached by other code is another point, never reused."""
+    import importlib
+
+    h = hashlib.sha256()
+    for name in CODE_PACKAGES:
+        root = Path(importlib.import_module(name).__file__).parent
+        for path in sorted(root.rglob("*.py")):
+            h.update(f"{name}/{path.relative_to(root).as_posix()}\0".encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def point_key(config_hash: str, code: str | None = None) -> str:
+    """Content address of a point: the resolved input's hash (scenario keys + every engine section), the point
+    format and the code (``code_hash()``), so a point with the same resolved input computed by the same code is
+    the same point whatever its spec or order, and a physics change computes it anew."""
+    return hashlib.sha256(f"{POINT_FORMAT}:{config_hash}:{code or code_hash()}".encode()).hexdigest()[:20]
 
 
 @dataclass(frozen=True)
@@ -144,5 +164,5 @@ def headline(r: PointResult) -> dict:
             "prechamber_fuel_share_pct": a.get("pre_fuel_availability_pct_burned")}
 
 
-__all__ = ["headline", "PointTask", "PointResult", "run_point", "point_key", "cylinder_curves", "CURVE_NAMES",
-           "POINT_FORMAT"]
+__all__ = ["headline", "PointTask", "PointResult", "run_point", "point_key", "code_hash", "cylinder_curves",
+           "CURVE_NAMES", "POINT_FORMAT"]

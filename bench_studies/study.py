@@ -3,7 +3,7 @@
 ``run_study(spec, out_dir, workers=..., cluster=...)``:
 
 1. **plan**: every point's scenario is loaded with its overrides (validated as ``bench run --set`` would);
-   its content address is ``point_key(loaded.hash)`` (scenario keys + every engine section).  A point whose
+   its content address is ``point_key(loaded.hash)`` (scenario keys + every engine section + the code).  A point whose
    overrides are refused is a failed point (its ConfigError is the error); if every point is refused the
    study is refused (the ConfigError is raised: exit 2 in the CLI).  Points with the same resolved input run
    once.

@@ -102,6 +102,20 @@ def test_an_interrupted_study_restarted_runs_only_the_missing_points(tmp_path, m
     assert not again.failed
 
 
+def test_a_point_cached_by_other_code_is_computed_again(tmp_path, monkeypatch):
+    """The point key holds the code's hash: after a physics change a study directory does not serve the old
+    results (here the change is simulated by another code hash; the real one covers sim_core's files)."""
+    from bench_studies import point
+
+    spec = load_spec(write_tiny_spec(tmp_path / "tiny.yaml", grid={"load_pct": [50]}))
+    first = run_study(spec, tmp_path / "s", workers=1, stream=io.StringIO())
+    assert first.ran == 1
+    assert len(point.code_hash()) == 64   # sha256 of this checkout's sim_core, bench_studies, bench_reports
+    monkeypatch.setattr(point, "code_hash", lambda: "other code")
+    again = run_study(spec, tmp_path / "s", workers=1, stream=io.StringIO())
+    assert again.ran == 1 and again.reused == 0
+
+
 def test_a_failed_point_is_reported_and_the_others_complete(tmp_path, monkeypatch):
     # point 1 is refused at load (load_pct > 100); point 2 fails inside the run
     spec = load_spec(write_tiny_spec(tmp_path / "tiny.yaml", grid={"load_pct": [50, 150, 60, 75]}))
