@@ -17,6 +17,7 @@ from sim_core.run.scenario_config import load_scenario  # noqa: E402
 from sim_core.run.scenarios import build_plant  # noqa: E402
 
 SPEED_RPM = 1500.0
+CYCLE_MS = 60.0 / SPEED_RPM * 2 * 1e3   # real time of one engine cycle
 
 
 def _plant(block_deg: int, fuel_model: str):
@@ -28,9 +29,9 @@ def _plant(block_deg: int, fuel_model: str):
     return plant
 
 
-def measure_models(block_deg: int, cycles: int, warm: int, repeats: int, models) -> dict[str, float]:
-    """Best-of-``repeats`` ms per engine cycle of each fuel model; the models' timings are interleaved
-    round by round, so a load change on a shared machine hits them alike."""
+def measure_models(block_deg: int, cycles: int, warm: int, repeats: int, models) -> tuple[dict, dict]:
+    """Best-of-``repeats`` ms per engine cycle of each fuel model, wall and process CPU time ({model: ms} each);
+    the models' timings are interleaved round by round, so a load change on a shared machine hits them alike."""
     plants = {m: _plant(block_deg, m) for m in models}
     for plant in plants.values():
         plant.run_cycles(warm)                 # numba compilation, start-up transient
@@ -45,6 +46,12 @@ def measure_models(block_deg: int, cycles: int, warm: int, repeats: int, models)
     return {m: dt * 1e3 for m, dt in best.items()}, {m: dt * 1e3 for m, dt in best_cpu.items()}
 
 
+def measure(block_deg: int, cycles: int, warm: int = 2, repeats: int = 1, model: str = "map") -> tuple[float, float]:
+    """(wall ms per engine cycle, x real time) of one fuel model: the row of ``make bench`` (run_all.py)."""
+    wall, _cpu = measure_models(block_deg, cycles, warm, repeats, (model,))
+    return wall[model], CYCLE_MS / wall[model]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--cycles", type=int, default=10)
@@ -55,7 +62,7 @@ def main() -> None:
     ap.add_argument("--fuel-models", nargs="+", default=("map",), choices=("map", "moc"),
                     help="fuel_pump.model(s) to time (both: also their ratio, same run)")
     args = ap.parse_args()
-    cycle_ms = 60.0 / SPEED_RPM * 2 * 1e3
+    cycle_ms = CYCLE_MS
     print(f"in-process plant at {SPEED_RPM:.0f} rpm (real time: {cycle_ms:.0f} ms per engine cycle; "
           f"best of {args.repeats} x {args.cycles} cycles after {args.warm} warm-up, one process)")
     for k in args.blocks:
