@@ -2,7 +2,8 @@
 
 Prints milliseconds of compute per engine cycle and the ratio to real time (one cycle at 1500 rpm lasts
 80 ms) for K = 1, 10, 60 and 720 (--blocks), with the delivery map or the injection line
-(--fuel-models map moc: both in the same run, and their ratio).  No assertions.  Usage: python benchmarks/bench_plant.py [--cycles N]
+(--fuel-models map moc: both in the same run, and their ratio).  No assertions.
+Usage: python benchmarks/bench_plant.py [--cycles N]
 """
 from __future__ import annotations
 

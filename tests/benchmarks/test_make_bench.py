@@ -14,8 +14,8 @@ def test_the_in_process_rows_of_make_bench_run():
     import run_all
 
     rows = run_all.plant_rows(1) + run_all.analyser_rows(1)
-    assert [r[0].split(":")[0] for r in rows] == ["in-process plant, 1500 rpm, K = 720",
-                                                  "in-process plant, 1500 rpm, K = 10", "analyser work, 1180 rpm, K = 10"]
+    assert [r[0].split(":")[0] for r in rows] == [
+        "in-process plant, 1500 rpm, K = 720", "in-process plant, 1500 rpm, K = 10", "analyser work, 1180 rpm, K = 10"]
     for _name, value, target, met in rows:
         assert value > 0 and target.startswith(">=") and isinstance(met, bool)
 
