@@ -216,7 +216,6 @@ class LiveServer:
                  flatten: bool = True, owner: str = "live_view") -> None:
         import foxglove
 
-        self.host = host
         self.owner = owner            # who hosts it, for its messages ("recorder", "player", "live_view")
         self.failed: Exception | None = None
         self._batch: list = []        # (topic, raw) queued since the last flush
@@ -229,13 +228,9 @@ class LiveServer:
         self.url = f"ws://{host}:{self.port}"
         self.flatten = flatten
         self.flattener: Flattener | None = None
-        self.degrees_channel = None   # /live/degrees, made with the flattener
         self._channels: dict = {}     # topic -> (foxglove channel, stamped, flattened)
         self.sim_time_ns: int | None = None   # the last simulation stamp forwarded (/clock, block stamps)
         self.messages_forwarded = 0
-
-    def serves(self, topic: str) -> bool:
-        return topic in self._channels
 
     def subscribed(self, topic: str) -> bool:
         """Whether a client is subscribed to ``topic``'s channel."""
@@ -301,8 +296,7 @@ class LiveServer:
         if self.flattener is None:
             name, text = flat_schema()
             schema = foxglove.Schema(name=name, encoding=fmt.SCHEMA_ENCODING, data=text.encode())
-            self.degrees_channel = channel = foxglove.Channel(DEGREES, schema=schema, message_encoding="cdr",
-                                                              context=self.context)
+            channel = foxglove.Channel(DEGREES, schema=schema, message_encoding="cdr", context=self.context)
             self.flattener = Flattener(lambda data, t_ns: channel.log(data, log_time=t_ns), {})
         self.flattener.codecs[topic] = MessageCodec(cls)
 
@@ -316,7 +310,7 @@ class LiveServer:
         self.server.stop()
 
 
-def start(port: int | None, host: str = "127.0.0.1", owner: str = "recorder") -> LiveServer | None:
+def start(port: int | None, host: str, owner: str) -> LiveServer | None:
     """A ``LiveServer`` for ``owner`` on ``host``:``port`` (None: no live view), announced on stderr
     (``SERVER_LINE``); one that cannot start is reported there and None returned: the host goes on without."""
     if port is None:
@@ -328,3 +322,12 @@ def start(port: int | None, host: str = "127.0.0.1", owner: str = "recorder") ->
         return None
     print(f"{owner}: {SERVER_LINE} {live.url}", file=sys.stderr, flush=True)
     return live
+
+
+def finish(live: LiveServer | None, note: str = "") -> None:
+    """A host's end of its live view: its summary line on stderr, then the server closed (nothing for None or
+    a live view that failed: it was closed and reported then)."""
+    if live is None or live.failed is not None:
+        return
+    print(f"{live.owner}: live view: {live.summary()}{note}", file=sys.stderr, flush=True)
+    live.close()

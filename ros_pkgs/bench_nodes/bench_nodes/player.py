@@ -201,9 +201,7 @@ def run(args, ros_args: list[str] | None = None) -> int:
                   f"{' (interrupted)' if stop else ''}", flush=True)
             node.destroy_node()
     finally:
-        if live is not None and live.failed is None:
-            print(f"player: live view: {live.summary()}", file=sys.stderr, flush=True)
-            live.close()
+        live_server.finish(live)
         rclpy.try_shutdown()
     return 130 if stop else 0
 

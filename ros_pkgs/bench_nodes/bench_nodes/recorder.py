@@ -367,10 +367,7 @@ def run(args, ros_args: list[str] | None = None, teardown: bool = True) -> int:
             writer.abandon()   # no summary written to a failed disk; the interpreter must not try either
         if executor is not None:
             executor.remove_node(node)
-        if live is not None and live.failed is None:   # (closed at its failure already)
-            print(f"recorder: live view: {live.summary()} (recorder process CPU {time.process_time():.2f} s)",
-                  file=sys.stderr, flush=True)
-            live.close()
+        live_server.finish(live, f" (recorder process CPU {time.process_time():.2f} s)")
         if teardown:
             if node is not None:
                 node.destroy_node()
