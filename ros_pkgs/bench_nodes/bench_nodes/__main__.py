@@ -3,6 +3,7 @@ import faulthandler
 import signal
 import sys
 
+from bench_nodes import compile_report  # noqa: F401  (counts numba compilations from the start)
 from bench_nodes.executables import EXECUTABLES, entry
 
 # SIGUSR1 prints every thread's Python stack to stderr (the node's log), also when the main thread hangs inside

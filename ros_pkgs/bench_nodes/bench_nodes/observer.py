@@ -8,6 +8,7 @@ import time
 import rclpy
 from rclpy.node import Node
 
+from bench_nodes import compile_report
 from bench_nodes.lockstep import (drain, expected_counts, flush_publishers, make_executor, publish_blocking,
                                   take_reported)
 from bench_nodes.process_end import run_then_end
@@ -127,6 +128,8 @@ def spin_observer(node: Node, kind: str = "events") -> int:
         node.release_gates(executor)
     flush_publishers(node.publishers, log=node.get_logger().info)
     executor.remove_node(node)
+    print(f"{node.get_name()}: {node.messages_handled} messages (process CPU {time.process_time():.2f} s; "
+          f"{compile_report.summary()})", flush=True)
     return 0
 
 
