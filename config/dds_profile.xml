@@ -66,7 +66,9 @@
         <nackSupressionDuration><sec>0</sec><nanosec>0</nanosec></nackSupressionDuration>
       </times>
     </data_writer>
-    <!-- Reliable readers: answer a heartbeat that shows a gap after 5 ms. -->
+    <!-- Reliable readers: answer a heartbeat at once (Fast DDS default: after 5 ms, which spreads the answers of
+         many readers of one multicast heartbeat; here every reader is unicast on the loopback). A writer that
+         waits for its acknowledgements waits for that answer: 56 such waits were 0.28 s of a 0.9 s replay. -->
     <data_reader profile_name="bench_reader" is_default_profile="true">
       <topic>
         <resourceLimitsQos>
@@ -76,7 +78,7 @@
         </resourceLimitsQos>
       </topic>
       <times>
-        <heartbeatResponseDelay><sec>0</sec><nanosec>5000000</nanosec></heartbeatResponseDelay>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
       </times>
     </data_reader>
   </profiles>

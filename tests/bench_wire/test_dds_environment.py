@@ -7,7 +7,7 @@ import os
 import subprocess
 import sys
 
-from bench_wire.qos import PROFILES_ENV, RANGE_ENV, bench_environment, dds_profile_path
+from bench_wire.qos import PROFILES_ENV, RANGE_ENV, bench_environment, dds_profile_path, fast_ack_profile_path
 
 PROBE = """
 import rclpy
@@ -47,6 +47,21 @@ def test_a_bench_process_maps_no_shared_memory_while_a_plain_localhost_one_does(
     plain = dict(_base_env(), **{RANGE_ENV: "LOCALHOST"})
     assert any("fastrtps_port" in f for f in _mapped_shm(plain))
     assert _mapped_shm(bench_environment(_base_env())) == []
+
+
+def test_the_players_profile_is_the_benchs_with_a_2_ms_heartbeat_and_fast_dds_reads_it():
+    """bench_nodes.player's profile: the same file but the writers' heartbeat period; a profile Fast DDS could
+    not read would leave the process on its defaults, shared memory included, which the probe would see."""
+    import re
+
+    path = fast_ack_profile_path(2.0)
+    assert fast_ack_profile_path(2.0) == path   # written once, named after its content
+    period = re.compile(r"<heartbeatPeriod>.*?</heartbeatPeriod>", re.S)
+    ours, theirs = dds_profile_path().read_text(), path.read_text()
+    assert period.sub("", ours) == period.sub("", theirs)
+    assert period.findall(theirs) == ["<heartbeatPeriod><sec>0</sec><nanosec>2000000</nanosec></heartbeatPeriod>"]
+    assert period.findall(ours) != period.findall(theirs)
+    assert _mapped_shm(bench_environment(_base_env(), path)) == []
 
 
 def test_a_node_started_by_hand_gets_the_bench_environment():

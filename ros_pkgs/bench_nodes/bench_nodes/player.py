@@ -14,8 +14,9 @@
   ``clock=False``, then it is replayed as recorded and no clock is generated).
 * Pacing: ``rate`` R > 0 replays log time at R x wall time; R = 0 replays as fast as possible while
   keeping order.  Either way a publisher never overruns its reliable subscribers: after every
-  min(256, depth / 2) messages (every message for depth 1) it waits until they have acknowledged
-  everything.  At the end every publisher waits for its acknowledgements, then the player exits.
+  min(500, depth / 2) messages (every message for depth 1) it waits until they have acknowledged
+  everything; its writers send a heartbeat every 2 ms (a reader acknowledges in answer to one), so a wait
+  lasts a few ms.  At the end every publisher waits for its acknowledgements, then the player exits.
 * Live view (``--live PORT``, ``bench replay --live``): what is published is also served to the Foxglove app
   (``bench_nodes.live_server``), from the player's own bytes in batches every 0.05 s, so a client connected
   before the replay starts misses nothing (a separate subscriber would miss what goes out while it discovers
@@ -36,8 +37,9 @@ from bench_bag.reader import BagReader
 from bench_wire.messages import rclpy_class
 
 CLOCK_TOPIC = "/clock"
-FLOW_CONTROL_EVERY = 256
+FLOW_CONTROL_EVERY = 500
 ACK_TIMEOUT = Duration(seconds=10)
+ACK_HEARTBEAT_MS = 2.0   # the player's writers' heartbeat period (bench_wire.qos.fast_ack_profile_path)
 
 
 def _enum(policy_cls, name: str, default):
@@ -172,10 +174,11 @@ def run(args, ros_args: list[str] | None = None) -> int:
     import os
     import signal
 
-    from bench_wire.qos import bench_environment
+    from bench_wire.qos import bench_environment, fast_ack_profile_path
 
-    bench_environment(os.environ)   # this host only and the bench's DDS timing: the periodic ack waits below
-    # then take ~100 ms (a heartbeat period) instead of Fast DDS's default 3 s
+    # this host only and the bench's DDS settings, with a heartbeat every ACK_HEARTBEAT_MS: each periodic ack
+    # wait below then takes a few ms (the graph's 100 ms heartbeat: up to 100 ms; Fast DDS's default: 3 s)
+    bench_environment(os.environ, fast_ack_profile_path(ACK_HEARTBEAT_MS))
     if ros_args is None and getattr(args, "ros_args", None) is not None:
         ros_args = ["player", "--ros-args", *args.ros_args]
     stop = []
@@ -197,7 +200,7 @@ def run(args, ros_args: list[str] | None = None) -> int:
                 print(f"player: no subscriber yet on {', '.join(missing)}; replaying anyway", file=sys.stderr)
             t = time.monotonic()
             n = node.play(lambda: bool(stop))
-            print(f"player: {n} messages on {len(node.pubs)} topics in {time.monotonic() - t:.1f} s"
+            print(f"player: {n} messages on {len(node.pubs)} topics in {time.monotonic() - t:.2f} s"
                   f"{' (interrupted)' if stop else ''}", flush=True)
             node.destroy_node()
     finally:

@@ -27,10 +27,35 @@ def dds_profile_path():
     return CONFIG_DIR / "dds_profile.xml"
 
 
+def fast_ack_profile_path(heartbeat_ms: float):
+    """dds_profile_path() with the writers' heartbeat period set to ``heartbeat_ms``, written once into the
+    temporary directory (named after its content) for a process whose publishers wait for acknowledgements in
+    their loop: the player. A reliable reader acknowledges only in answer to a heartbeat, so each such wait takes
+    up to a heartbeat period; the graph's 100 ms made 45 waits two thirds of a replay's wall time. The graph keeps
+    100 ms: its writers would otherwise send a heartbeat every few ms while their samples are unacknowledged."""
+    import hashlib
+    import os
+    import re
+    import tempfile
+    from pathlib import Path
+
+    text = dds_profile_path().read_text()
+    period = f"<heartbeatPeriod><sec>0</sec><nanosec>{int(heartbeat_ms * 1e6)}</nanosec></heartbeatPeriod>"
+    text, n = re.subn(r"<heartbeatPeriod>.*?</heartbeatPeriod>", period, text, flags=re.S)
+    if n != 1:
+        raise ValueError(f"{dds_profile_path()}: {n} heartbeatPeriod elements, expected 1 (the default writer's)")
+    path = Path(tempfile.gettempdir()) / f"bench_dds_profile_{hashlib.sha256(text.encode()).hexdigest()[:16]}.xml"
+    if not path.is_file() or path.read_text() != text:
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(text)
+        tmp.replace(path)
+    return path
+
+
 RANGE_ENV = "ROS_AUTOMATIC_DISCOVERY_RANGE"
 
 
-def bench_environment(env: dict) -> dict:
+def bench_environment(env: dict, profile=None) -> dict:
     """``env`` with the bench's DDS defaults filled in where the caller has not set them: discovery on this
     host only and the XML profile of dds_profile_path() (timing, and UDPv4 on 127.0.0.1 without shared memory).
 
@@ -42,9 +67,10 @@ def bench_environment(env: dict) -> dict:
     port spun in ``SharedMemGlobal::open_port_internal`` for ever (a recorder that never came up, seen in a
     fresh-clone run). A caller's own profile file or another discovery range is kept as it is (Fast DDS
     defaults then, shared memory included). Peers with the plain LOCALHOST setting (the ros2 CLI, the tests'
-    own process) talk to the bench over loopback UDP."""
+    own process) talk to the bench over loopback UDP. ``profile``: another XML file than dds_profile_path()
+    (fast_ack_profile_path() for the player)."""
     if PROFILES_ENV not in env and env.get(RANGE_ENV, "LOCALHOST") in ("LOCALHOST", ""):
         env[RANGE_ENV] = "SYSTEM_DEFAULT"
-        env[PROFILES_ENV] = str(dds_profile_path())
+        env[PROFILES_ENV] = str(profile or dds_profile_path())
     env.setdefault(RANGE_ENV, "LOCALHOST")
     return env
