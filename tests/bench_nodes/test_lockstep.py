@@ -203,12 +203,15 @@ def test_a_publish_held_by_back_pressure_ends_when_the_process_is_asked_to_stop(
             raise RCLError("cannot publish data, at ...")
 
     pub = FullHistory()
+    said = []
     try:
         with pytest.raises(lockstep.StopRequested):
-            lockstep.publish_blocking(pub, b"\x00\x01\x00\x00")
+            lockstep.publish_blocking(pub, b"\x00\x01\x00\x00", warn_after_s=0.0, warn=said.append)
     finally:
         lockstep.STOP.clear()
     assert pub.attempts == 50   # it kept trying until the stop, then stopped at once
+    # the wait is said once, naming the topic and back-pressure (the partners only see this node late)
+    assert len(said) == 1 and "/toy/full" in said[0] and "back-pressure" in said[0], said
 
 
 def test_a_node_process_ends_with_its_code_and_its_last_words_without_the_dds_teardown():

@@ -20,7 +20,8 @@ otherwise wait forever, since in lock-step nothing else arrives on that topic un
 such a poll recovers is logged and counted (``recovered``). A block still missing after the stall budget while
 its publisher is alive is a fault naming the late inputs: the budget is ``stall_fault_s`` of wall time or
 ``STALL_FAULT_BLOCKS`` times the mean wall time of a block so far, whichever is longer, so a machine that runs
-the whole graph slowly gets a proportionally longer budget (``timeout_s`` > 0: a fixed wall budget instead). A message whose block index is not the next one expected is a stray (bench_nodes.strays): dropped,
+the whole graph slowly gets a proportionally longer budget (``timeout_s`` > 0: a fixed wall budget instead).
+A message whose block index is not the next one expected is a stray (bench_nodes.strays): dropped,
 counted, reported, never a fault. At start, a node that waited ``start_timeout_s`` for its subscribers names
 every node that has not come up (``expected_subscriber_nodes``).
 
@@ -95,7 +96,7 @@ def request_stop() -> None:
     STOP.set()
 
 
-def publish_blocking(pub, msg, timeout_s: float | None = None) -> None:
+def publish_blocking(pub, msg, timeout_s: float | None = None, warn_after_s: float | None = None, warn=None) -> None:
     """Publish on a reliable keep-all topic, waiting while a slow reader's history is full.
 
     A message object goes out as its canonical CDR bytes (``encode_message``, zero padding): a typed
@@ -105,21 +106,30 @@ def publish_blocking(pub, msg, timeout_s: float | None = None) -> None:
     Fast DDS gives up a write after its max blocking time (100 ms) when a reader has not taken its samples
     yet; that is back-pressure, not a fault, so retry: for as long as it takes (a reader that is gone is
     unmatched by DDS, which ends the wait), or ``timeout_s`` if given; ``request_stop()`` ends the wait with
-    StopRequested."""
+    StopRequested. A wait longer than ``warn_after_s`` is said once through ``warn(text)``: the partners that wait
+    for this node's block then name this node as late, while what holds it is a slower reader of its output (an
+    observer or the recorder, up to the DDS history bound behind)."""
     from rclpy._rclpy_pybind11 import RCLError
 
     data = msg if isinstance(msg, (bytes, bytearray, memoryview)) else encode_message(msg)
-    deadline = None if timeout_s is None else time.monotonic() + timeout_s
+    t0 = time.monotonic()
+    deadline = None if timeout_s is None else t0 + timeout_s
+    warned = warn is None or warn_after_s is None
     data = bytes(data)
     while True:
         try:
             pub.publish(data)
             return
         except RCLError as exc:
-            if "cannot publish" not in str(exc) or (deadline is not None and time.monotonic() > deadline):
+            now = time.monotonic()
+            if "cannot publish" not in str(exc) or (deadline is not None and now > deadline):
                 raise LockstepError(f"publishing on {pub.topic_name} failed: {exc}") from exc
             if STOP.is_set():
                 raise StopRequested(f"stopped while publishing on {pub.topic_name}") from None
+            if not warned and now - t0 > warn_after_s:
+                warn(f"publishing on {pub.topic_name} has waited {now - t0:.1f} s for a reader whose history is full "
+                     "(back-pressure: a slower reader, an observer or the recorder, holds the graph; still waiting)")
+                warned = True
             time.sleep(0.005)
 
 
@@ -303,7 +313,8 @@ class LockstepNode(Node):
     def _publish(self, msgs: dict[str, object]) -> None:
         for topic, msg in msgs.items():
             for m in msg if isinstance(msg, list) else [msg]:
-                publish_blocking(self._outputs[topic], m)
+                publish_blocking(self._outputs[topic], m, warn_after_s=self.stall_warn_s,
+                                 warn=self.get_logger().warning)
 
     def _fail(self, text: str, topic: str = "") -> None:
         if self.error is not None:
@@ -447,7 +458,8 @@ class LockstepNode(Node):
         waits = self.ready_to_start()
         text = f"start timeout after {self.start_timeout_s:.0f} s: "
         if absent:
-            text += "not up: " + ", ".join(f"{n} (no subscription on {', '.join(ts)})" for n, ts in sorted(absent.items()))
+            text += "not up: " + ", ".join(f"{n} (no subscription on {', '.join(ts)})"
+                                           for n, ts in sorted(absent.items()))
         elif missing_topics:
             text += f"subscribers missing on {', '.join(missing_topics)}"
         else:
