@@ -54,7 +54,7 @@ def test_kill_of_a_partner_stops_the_other_with_an_error_naming_it():
     not by a wall-clock timeout (the toy has none; how long it took is not asserted)."""
     a, b = _start("ping", 10**9), _start("pong", 10**9)
     try:
-        assert _wait_for_line(a, "running"), "ping never exchanged 20 blocks with pong"
+        assert _wait_for_line(a, "running"), "ping never exchanged 20 blocks with pong, knowing its name"
         assert a.poll() is None and b.poll() is None
         os.kill(b.pid, signal.SIGKILL)
         out_a, err_a = a.communicate(timeout=120)

@@ -26,6 +26,7 @@ class ToyNode(LockstepNode):
         self.add_output(f"/toy/{name}", ShaftState)
         self.add_input(f"/toy/{PARTNER[name]}", ShaftState)
         self.values = []
+        self.said_running = False
 
     def _msg(self, window, value):
         msg = ShaftState()
@@ -40,7 +41,12 @@ class ToyNode(LockstepNode):
         partner = deserialize_message(inputs[f"/toy/{PARTNER[self.me]}"], ShaftState).speed_rad_s[0]
         value = partner + STEP[self.me]
         self.values.append(value)
-        if len(self.values) == 20:      # an event the tests wait for: both partners exchange blocks
+        # an event the tests wait for: both partners exchange blocks, and this node knows its partner's node name
+        # (rmw learns it from the partner's discovery info, which may come after the first blocks on a busy machine;
+        # a partner killed before that is named _NODE_NAME_UNKNOWN_)
+        partner_input = self._inputs[f"/toy/{PARTNER[self.me]}"]
+        if len(self.values) >= 20 and not self.said_running and PARTNER[self.me] in partner_input.publisher_names:
+            self.said_running = True
             print("running", flush=True)
         return {f"/toy/{self.me}": self._msg(BlockWindow(block_index - 1, block_index - 1, 1), value)}
 
