@@ -31,8 +31,9 @@ def fast_ack_profile_path(heartbeat_ms: float):
     """dds_profile_path() with the writers' heartbeat period set to ``heartbeat_ms``, written once into the
     temporary directory (named after its content) for a process whose publishers wait for acknowledgements in
     their loop: the player. A reliable reader acknowledges only in answer to a heartbeat, so each such wait takes
-    up to a heartbeat period; the graph's 100 ms made 45 waits two thirds of a replay's wall time. The graph keeps
-    100 ms: its writers would otherwise send a heartbeat every few ms while their samples are unacknowledged."""
+    up to a heartbeat period: with the graph's 100 ms a 12-cycle full bag replayed in 5.2 s, with 2 ms in 0.9 s
+    (docs/performance.md). The graph keeps 100 ms: its writers would otherwise send a heartbeat every few ms while
+    their samples are unacknowledged."""
     import hashlib
     import os
     import re
