@@ -64,6 +64,15 @@ def test_the_players_profile_is_the_benchs_with_a_2_ms_heartbeat_and_fast_dds_re
     assert _mapped_shm(bench_environment(_base_env(), path)) == []
 
 
+def test_without_a_writable_temporary_directory_the_player_gets_the_benchs_profile(tmp_path, monkeypatch):
+    import tempfile
+
+    not_a_dir = tmp_path / "file"
+    not_a_dir.write_text("")
+    monkeypatch.setattr(tempfile, "gettempdir", lambda: str(not_a_dir))
+    assert fast_ack_profile_path(2.0) == dds_profile_path()
+
+
 def test_a_node_started_by_hand_gets_the_bench_environment():
     """``ros2 run bench_nodes NAME`` and ``python -m bench_nodes NAME`` go through executables.entry: under the
     plain LOCALHOST setting of a user's shell, the process still maps no shared memory."""

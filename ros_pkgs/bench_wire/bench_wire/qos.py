@@ -33,7 +33,7 @@ def fast_ack_profile_path(heartbeat_ms: float):
     their loop: the player. A reliable reader acknowledges only in answer to a heartbeat, so each such wait takes
     up to a heartbeat period: with the graph's 100 ms a 12-cycle full bag replayed in 5.2 s, with 2 ms in 0.9 s
     (docs/performance.md). The graph keeps 100 ms: its writers would otherwise send a heartbeat every few ms while
-    their samples are unacknowledged."""
+    their samples are unacknowledged. Without a writable temporary directory: dds_profile_path() itself."""
     import hashlib
     import os
     import re
@@ -46,10 +46,13 @@ def fast_ack_profile_path(heartbeat_ms: float):
     if n != 1:
         raise ValueError(f"{dds_profile_path()}: {n} heartbeatPeriod elements, expected 1 (the default writer's)")
     path = Path(tempfile.gettempdir()) / f"bench_dds_profile_{hashlib.sha256(text.encode()).hexdigest()[:16]}.xml"
-    if not path.is_file() or path.read_text() != text:
-        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-        tmp.write_text(text)
-        tmp.replace(path)
+    try:
+        if not path.is_file() or path.read_text() != text:
+            tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+            tmp.write_text(text)
+            tmp.replace(path)
+    except OSError:   # no writable temporary directory: the bench's own profile (slower waits, same result)
+        return dds_profile_path()
     return path
 
 
