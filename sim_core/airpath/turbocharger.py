@@ -55,6 +55,14 @@ class AirPathParams:
 
 
 @njit(cache=True)
+def _compensated_add(total, carry, x):
+    """Kahan summation: (total + x, the new carry) with the rounding of earlier additions carried."""
+    y = x - carry
+    t = total + y
+    return t, (t - total) - y
+
+
+@njit(cache=True)
 def _airpath_kernel(st, mi, me, dts, in_m, in_h, ex_m, ex_h, par, y_air, speeds, m_tab, pr_tab, eta_tab,
                     npts, o_pi, o_ti, o_yi, o_pe, o_te, o_ye, o_pr, o_mc, o_etac, o_t2, o_tac, o_p3, o_mt,
                     o_etat, o_wtc, o_air, o_exh):
@@ -125,8 +133,10 @@ def _airpath_kernel(st, mi, me, dts, in_m, in_h, ex_m, ex_h, par, y_air, speeds,
             e_out += dm[s]
             dm[s] = ex_m[j, s] - dm[s]
         ue = apply_flows(me, ue, dm, ex_h[j] - dmt * h_e - q_loss * dt)
-        st[6] += a_in
-        st[7] += e_out
+        # the mass counters run over a whole test (kg through vs ~0.06 kg held): compensated sums (st[14:16]
+        # carry the rounding) keep the plant's mass closure per cycle at ~1e-15 instead of ~ulp(kg through)
+        st[6], st[14] = _compensated_add(st[6], st[14], a_in)
+        st[7], st[15] = _compensated_add(st[7], st[15], e_out)
         st[8] += dmc * (mix_h(t2, y_air) - h_ac)
         st[9] += q_loss * dt
         st[10] += p_c * dt
@@ -222,7 +232,7 @@ class AirPath:
         else:
             z1, z2 = np.zeros(1), np.zeros((1, 1))
             self._tab = (z1, z2, z2.copy(), z2.copy(), np.ones(1, dtype=np.int64))
-        self._st = np.zeros(14)
+        self._st = np.zeros(16)
         self.mi = np.zeros(N_SPECIES)
         self.me = np.zeros(N_SPECIES)
         self._t_last = None
