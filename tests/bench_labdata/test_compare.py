@@ -151,12 +151,26 @@ def test_truncated_lab_files_exit_2_naming_file_and_position(run_dir, lab_files,
         assert not out.exists()
 
 
-def test_trigger_alignment_on_a_level_crossing(run_dir, lab_files, tmp_path):
+def test_trigger_alignment_on_a_level_crossing(run_dir, tmp_path):
+    """The trigger on the brake torque (the load cell's filtered channel, rising once through the level)
+    halfway through the load build-up, in a lab file whose torque has no gain error (a trigger channel: a
+    gain would move the crossing). Not on the boost: it pulsates with the exhaust blowdowns by more than it
+    rises over one pulse, so its first crossing is one pulse (17 ms) early or late depending on which lab
+    samples were dropped."""
+    tr = run_trace(run_dir)
+    rng = np.random.default_rng(15)
+    t, n = uniform(tr["time_s"], tr["speed_rpm"], RATE_HZ)
+    _, q = uniform(tr["time_s"], tr["measured_torque_nm"], RATE_HZ)
+    keep = np.sort(rng.choice(len(t), int(round(len(t) * (1 - DROP))), replace=False))
+    keep[0], keep[-1] = 0, len(t) - 1
+    lab = write_time_csv(tmp_path / "time.csv", t[keep] + SHIFT_S,
+                         {"n_eng": ("rpm", (n + rng.normal(0.0, NOISE_RPM, len(t)))[keep]), "M_brake": ("N m", q[keep])})
+    level = 0.5 * (q[0] + q[-1])
     m = yaml.safe_load(MAP.read_text())
-    m["channels"].pop("p_cyl1")
-    m["time"] = {"align": "trigger", "channel": "p_boost", "trigger_level": 1.03}     # bar, the bench unit
+    m["channels"] = {k: v for k, v in m["channels"].items() if k in ("n_eng", "M_brake")}
+    m["time"] = {"align": "trigger", "channel": "M_brake", "trigger_level": float(level)}     # N m
     (tmp_path / "m.yaml").write_text(yaml.safe_dump(m))
-    r = compare_paths(run_dir, lab_files["time_csv"], tmp_path / "m.yaml", tmp_path / "out", figures=False)
+    r = compare_paths(run_dir, lab, tmp_path / "m.yaml", tmp_path / "out", figures=False)
     assert abs(r.shift_s - SHIFT_S) < 1.0 / RATE_HZ, r.shift_s
     assert abs(r.channels["speed_rpm"]["rmse"] / NOISE_RPM - 1.0) < 0.05
 
