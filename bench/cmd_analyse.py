@@ -69,14 +69,16 @@ def _run_dir_plant(run_dir: Path) -> dict | None:
     """The plant balance of the last recorded engine cycle of a run directory (None without the records)."""
     from bench_reports.run_io import read_per_degree
     from sim_core.run.scenario_config import load_scenario
-    from sim_core.second_law.plant_balance import PlantBalanceParams, balance_blocks, blocks_from_per_degree
+    from sim_core.second_law.plant_balance import (PlantBalanceParams, balance_blocks, blocks_from_per_degree,
+                                                   lead_block_from_per_degree)
 
     pd = read_per_degree(run_dir)
     if not (run_dir / "config.yaml").exists() or "shaft.time_s" not in pd or "air.intake_p_pa" not in pd:
         return None
     loaded = load_scenario(run_dir / "config.yaml")
     blocks = blocks_from_per_degree(pd, loaded.scenario.block_deg)
-    balances = balance_blocks(blocks, PlantBalanceParams.from_engine(loaded.engine))
+    balances = balance_blocks(blocks, PlantBalanceParams.from_engine(loaded.engine),
+                              prev=lead_block_from_per_degree(pd, loaded.scenario.block_deg))
     return balances[-1] if balances else None
 
 

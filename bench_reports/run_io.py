@@ -133,7 +133,7 @@ def write_run(out_dir: str | Path, result) -> Path:
     blocks = plant.recorded_blocks()
     if blocks:
         _write_columns_csv(out / "per_degree.csv", compact_channels(blocks))
-        full = plant.per_degree()
+        full = {**plant.per_degree(), **plant.record_lead_per_degree()}
         cmds = plant.injection_commands()
         if cmds:
             full["injection.commands"] = np.array(

@@ -249,6 +249,10 @@ cylinder:                     # sim_core.cylinder.cylinder.CylinderSettings
   # instead of 25 at the nominal point): sub-steps up to stiffness 4 x stability_factor there; 4 agrees with
   # 4 sub-steps per degree everywhere within 0.1 in AFR and 0.001 in indicated efficiency
   overlap_limiter_allowance: 4.0
+  # block coupling (docs/components.md): the manifold pressures extrapolated from the air path's last two
+  # samples over the first 10 deg of a block, then held; with turbocharger.flow_prediction K = 10 is within
+  # 0.1 % of K = 1 (docs/validation.md, "Block size"); chosen for K <= 10, longer horizons over-extrapolate
+  manifold_extrapolation_deg: 10.0
 
 turbocharger:                 # sim_core.airpath.turbocharger.AirPathParams  (MODEL.md 7; KKK M4B 754/345)
   # First match (quasi-steady hand match with turbine area 1.9e-3, engine vol. eff. 0.92, exhaust manifold
@@ -267,6 +271,9 @@ turbocharger:                 # sim_core.airpath.turbocharger.AirPathParams  (MO
   initial_exhaust_p_pa: 1.25e+5
   initial_exhaust_t_k: 700.0
   initial_tc_speed_rpm: 30000.0
+  # block coupling (docs/components.md): the manifolds take each block's cylinder flows predicted from one
+  # engine cycle earlier, corrected by the actual flows a block later (sim_core.airpath.flow_predictor)
+  flow_prediction: true
   compressor:                 # sim_core.airpath.compressor.CompressorParams
     map_kind: parametric      # or "table" with map_file (see config/compressor_map_example.csv)
     map_file: compressor_map_example.csv

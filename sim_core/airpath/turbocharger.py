@@ -9,6 +9,7 @@ import numpy as np
 from numba import njit
 
 from sim_core.airpath.aftercooler import AftercoolerParams, outlet_temperature, pressure_drop
+from sim_core.airpath import flow_predictor
 from sim_core.airpath.compressor import (
     CompressorParams,
     load_map_csv,
@@ -47,6 +48,9 @@ class AirPathParams:
     compressor: CompressorParams
     turbine: TurbineParams
     aftercooler: AftercoolerParams
+    # the manifolds take block k's cylinder flows predicted from one engine cycle earlier, corrected a block
+    # later (sim_core.airpath.flow_predictor); False: the block k-1 flows as they are (one block late)
+    flow_prediction: bool = False
 
 
 # indices into the packed scalar parameter vector of the kernel
@@ -236,6 +240,7 @@ class AirPath:
         self.mi = np.zeros(N_SPECIES)
         self.me = np.zeros(N_SPECIES)
         self._t_last = None
+        self.predictor = flow_predictor.CycleFlowPredictor() if params.flow_prediction else None
         self.set_state(params.initial_intake_p_pa, params.initial_intake_t_k, params.initial_exhaust_p_pa,
                        params.initial_exhaust_t_k, params.initial_tc_speed_rpm / RPM_PER_RAD_S)
 
@@ -270,6 +275,11 @@ class AirPath:
     def manifold_masses(self) -> tuple[float, float]:
         """(intake, exhaust) manifold gas mass [kg] now."""
         return float(self.mi.sum()), float(self.me.sum())
+
+    def flows_ahead_kg(self) -> tuple[float, float]:
+        """(intake, exhaust) cylinder flow the manifolds took ahead of the cylinders in the last block (the
+        prediction, sim_core.airpath.flow_predictor) [kg]; zero without it."""
+        return (0.0, 0.0) if self.predictor is None else self.predictor.ahead_kg()
 
     @property
     def energy(self) -> tuple[float, float]:
@@ -325,6 +335,10 @@ class AirPath:
         n = window.n_deg
         arrays = [np.ascontiguousarray(_rows(a, n, name), dtype=np.float64) for a, (name, _) in zip(
             (intake_mass_kg, intake_enthalpy_j, exhaust_mass_kg, exhaust_enthalpy_j), _FLOW_FIELDS)]
+        if self.predictor is not None:
+            flows = self.predictor.applied(int(window.start_deg), np.column_stack(arrays))
+            arrays = [np.ascontiguousarray(flows[:, c]) for c in (flow_predictor.INTAKE_MASS, N_SPECIES,
+                                                                   flow_predictor.EXHAUST_MASS, 2 * N_SPECIES + 1)]
         return self._run(self._degree_durations(shaft, n), *arrays)
 
     def _degree_durations(self, shaft: ShaftOutput, n: int) -> np.ndarray:

@@ -48,6 +48,9 @@ class CylinderSettings:
     # valve overlap with the limiter on: sub-steps so that the explicit step's stiffness stays below this many
     # times stability_factor (the limiter damps only the rest); 0 = no extra sub-steps in the overlap
     overlap_limiter_allowance: float = field(default=0.0, metadata={"min": 0.0, "max": 1000.0})
+    # the manifold pressures a block is integrated against: extrapolated linearly from the air path's last
+    # two samples for at most this many degrees into the block, then held (0: held over the whole block)
+    manifold_extrapolation_deg: float = field(default=0.0, metadata={"min": 0.0, "max": 720.0})
 
     def validate(self, where: str = "cylinder") -> None:
         from sim_core.config import ConfigError
@@ -185,6 +188,7 @@ class Cylinder:
         self._lwk = fl.workspace(line.pipe_cells) if line is not None else np.zeros(0)
         self._nwin = 0.0
         self.injection_log: list[dict] = []     # line model: one row per injection (see _log_injection)
+        self._manifold_p_last = None            # (intake, exhaust) pressure the last block started from
 
     # ------------------------------------------------------------------------------------------------
     def _initial_state(self) -> np.ndarray:
@@ -272,7 +276,9 @@ class Cylinder:
 
     def advance(self, window: BlockWindow, speed_rad_s: float, intake, exhaust,
                 commands: list | None = None) -> CylinderOutput:
-        """Integrate block ``window`` at constant speed against the given manifold states (p, T, y)."""
+        """Integrate block ``window`` at constant speed against the given manifold states (p, T, y) or
+        (p, T, y, p one degree earlier): the pressures are extrapolated for ``manifold_extrapolation_deg``
+        (one degree earlier: given, else the pressure the previous block started from, else none)."""
         if window.start_deg != self.theta_deg:
             raise ValueError(f"cylinder {self.cylinder}: block starts at {window.start_deg}, state is at "
                              f"{self.theta_deg}")
@@ -283,15 +289,31 @@ class Cylinder:
         k = int(window.n_deg)
         man_i = self._manifold(intake)
         man_e = self._manifold(exhaust)
+        dp_i, dp_e = self._pressure_slopes(intake, exhaust)
         out = np.empty((ck.NOUT, k))
         ck.run_block(self._P, self._FP, self.state, int(window.start_deg), k, int(self.offset), omega, man_i,
-                     man_e, self._cmds, out, self._LP, self._ls, self._lwk)
+                     man_e, dp_i, dp_e, float(self.params.settings.manifold_extrapolation_deg), self._cmds, out,
+                     self._LP, self._ls, self._lwk)
         self.theta_deg += k
         if len(self._ls) and self._ls[fl.LS_NWIN] > self._nwin:
             self._nwin = float(self._ls[fl.LS_NWIN])
             self._log_injection()
         self._last_out = out
         return self._record(out, window.start_deg, k)
+
+    def _pressure_slopes(self, intake, exhaust) -> tuple[float, float]:
+        """Manifold pressure change per degree at the end of the previous block [Pa/deg] (0 without a
+        degree before it, or with the extrapolation off)."""
+        p_i, p_e = float(intake[0]), float(exhaust[0])
+        last, self._manifold_p_last = self._manifold_p_last, (p_i, p_e)
+        if self.params.settings.manifold_extrapolation_deg <= 0.0:
+            return 0.0, 0.0
+        before = (intake[3] if len(intake) > 3 else None, exhaust[3] if len(exhaust) > 3 else None)
+        if before[0] is None or before[1] is None:
+            if last is None:
+                return 0.0, 0.0
+            before = last
+        return p_i - float(before[0]), p_e - float(before[1])
 
     def _log_injection(self) -> None:
         """Append the line's last injection: cycle, needle opening (dynamic timing) and duration [°CA],

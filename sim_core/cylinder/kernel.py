@@ -257,9 +257,24 @@ def _spray_k1(P, st, dp_pa, mass_kg, rho_g):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out, LP, ls, lwk):
+def _extrapolated(man0, dp, man):
+    """man = man0 at the pressure p0 + dp (bounded to 0.5 ... 1.5 p0, a guard that smooth manifold pressures
+    over a block never reach), its entropy shifted by -R ln(p / p0)."""
+    p0 = man0[M_P]
+    p = min(max(p0 + dp, 0.5 * p0), 1.5 * p0)
+    man[M_P] = p
+    man[M_S] = man0[M_S] - man0[M_R] * math.log(p / p0)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i0, man_e0, dp_i, dp_e, horizon_deg, cmds, out, LP, ls,
+              lwk):
     """Integrate n_deg degrees from engine angle theta0 (int deg); state st and cmds[:, C_DONE] updated in
     place; out[NOUT, n_deg] receives the per-degree record (states at the end, increments over the degree).
+
+    Manifolds: the packed states man_i0 / man_e0 at the start of the block, their pressures extrapolated
+    linearly by dp_i / dp_e [Pa per degree] to the middle of each degree, for at most horizon_deg degrees
+    (then held); the entropy follows the pressure (s - R ln(p / p0)), T and composition are held.
 
     Injection: from the commands' half-sine (map), or, when LP is not empty (``fuel_pump.model: moc``), from
     the injection line (``fuel_line``, state ls, workspace lwk) advanced degree by degree against the
@@ -281,9 +296,16 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i, man_e, cmds, out, 
     fp = np.zeros(2)
     ncmd = cmds.shape[0]
     moc = LP.shape[0] > 0
+    man_i = man_i0.copy()
+    man_e = man_e0.copy()
     for d in range(n_deg):
         for c in range(NOUT):
             out[c, d] = 0.0
+        f_ext = min(d + 0.5, horizon_deg)
+        if dp_i != 0.0:
+            _extrapolated(man_i0, dp_i * f_ext, man_i)
+        if dp_e != 0.0:
+            _extrapolated(man_e0, dp_e * f_ext, man_e)
         th_a = theta0 + d
         phi_a = float((th_a - offset) % 720)
         injecting = False
@@ -524,6 +546,6 @@ from sim_core.numba_cache import guard as _guard  # noqa: E402
 from sim_core.properties import thermo as _thermo  # noqa: E402
 
 # the kernels inline the jitted callees of these modules: a change there must recompile them
-_guard("cylinder_kernel", [_temperature, _slope, _damp, _rates, _combustion, _spray_k1, run_block],
+_guard("cylinder_kernel", [_temperature, _slope, _damp, _rates, _combustion, _spray_k1, _extrapolated, run_block],
        [_combustion_mod, _flow, _friction, _fps, _geometry, _heat_transfer, _layout, _thermo, fl, _fdv, _fprop, _fpipe,
         _finj, _fpc, _substeps_mod])

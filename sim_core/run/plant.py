@@ -3,13 +3,14 @@
 Schedule (docs/components.md): block k covers engine degrees (kK, (k+1)K].  Every component advances block
 k from the **block k-1 outputs of the others** (block -1 = their ``initial_output()``):
 
-* cylinder i  <- shaft ``speed_rad_s[-1]``; intake and exhaust manifold (p, T, Y)[-1]; the injection commands
-  for cylinder i issued by the pump in block k-1;
+* cylinder i  <- shaft ``speed_rad_s[-1]``; intake and exhaust manifold (p, T, Y)[-1] and p[-2] (its pressure
+  extrapolation); the injection commands for cylinder i issued by the pump in block k-1;
 * pump        <- shaft ``speed_rad_s`` (all K samples);
 * dyno        <- sum over cylinders of gas + inertia torque and of friction torque (all K samples); the lever
   command is a dyno input set between blocks (``set_lever_ramp``/``hold_speed`` ...);
-* air path    <- every cylinder's output (its intake/exhaust flow increments, all K samples) and the shaft
-  output (its ``time_s`` gives the duration of each degree).
+* air path    <- every cylinder's output (its intake/exhaust flow increments, all K samples; with the flow
+  prediction, sim_core.airpath.flow_predictor, it applies block k's predicted from one cycle earlier and
+  corrects them a block later) and the shaft output (its ``time_s`` gives the duration of each degree).
 
 Nothing here changes a component's state except through ``advance`` and the documented mode setters, so the
 ROS graph running the same schedule reproduces this loop bit for bit.
@@ -19,7 +20,8 @@ reduced when it closes):
 
 * **mass closure**: M(k) = cylinders (gas + liquid + prepared fuel, both chambers) + manifolds + the flows of
   block k "in flight" (cylinder exhaust minus intake increments of block k, which the air path only applies in
-  block k+1); M(k) - M(-1) must equal air in - exhaust out + fuel injected.  The residual per engine cycle,
+  block k+1, less what its flow prediction applied ahead: ``AirPath.flows_ahead_kg``); M(k) - M(-1) must
+  equal air in - exhaust out + fuel injected.  The residual per engine cycle,
   relative to the mass in the system, is ``mass_closure_rel`` of the cycle summary.
 * per **engine cycle** (720 deg of engine angle) and per **cylinder cycle** summaries (see CYCLE_FIELDS and
   CYLINDER_CYCLE_FIELDS);
@@ -156,6 +158,8 @@ class Plant:
         self._cmd_by_key: dict = {}
         self.record_cycles = int(record_cycles)
         self._records: collections.deque = collections.deque(maxlen=max(self.record_cycles, 1))
+        self._record_lead: BlockOutputs | None = None      # the block before the oldest recorded cycle
+        self._block_before_cycle = self.prev
         self.on_cycle: list[Callable[[dict], None]] = []
         self._trace: list | None = None
         self._trace_prev: BlockOutputs | None = None
@@ -341,7 +345,12 @@ class Plant:
         self._closure_at_cycle_start = resid
         self.cycles.append(summary)
         if self.record_cycles:
+            if not self._records:
+                self._record_lead = self._block_before_cycle
+            elif len(self._records) == self._records.maxlen:
+                self._record_lead = self._records[0][-1]
             self._records.append(blocks)
+        self._block_before_cycle = blocks[-1]
         self._cycle_start = (end_deg, t_end, air_now)
         if len(self._cmd_by_key) > 64:
             newest = max(c for _, c in self._cmd_by_key)
@@ -354,40 +363,61 @@ class Plant:
         """Block outputs of the last ``record_cycles`` complete engine cycles, in order."""
         return [b for cyc in self._records for b in cyc]
 
+    @property
+    def record_lead(self) -> BlockOutputs | None:
+        """The block before the oldest recorded cycle (None without records): a plant balance of the records
+        starts from it (the air path's flow prediction reaches one engine cycle + one block back)."""
+        return self._record_lead if self._records else None
+
     def clear_records(self) -> None:
         self._records.clear()
 
     def per_degree(self) -> dict[str, np.ndarray]:
         """Concatenate the recorded blocks into per-degree arrays, named ``<component>.<field>``."""
-        blocks = self.recorded_blocks()
-        out: dict[str, np.ndarray] = {}
-        if not blocks:
-            return out
-        for name, rec_of in (("shaft", lambda b: b.shaft), ("air", lambda b: b.air), ("pump", lambda b: b.pump)):
-            recs = [rec_of(b) for b in blocks]
-            for f in fields(recs[0]):
-                v0 = getattr(recs[0], f.name)
-                if isinstance(v0, np.ndarray):
-                    out[f"{name}.{f.name}"] = np.concatenate([getattr(r, f.name) for r in recs])
-        for i in range(N_CYLINDERS):
-            recs = [b.cylinders[i] for b in blocks]
-            for f in fields(recs[0]):
-                v0 = getattr(recs[0], f.name)
-                if isinstance(v0, np.ndarray):
-                    out[f"cyl{i + 1}.{f.name}"] = np.concatenate([getattr(r, f.name) for r in recs])
-        out["theta_deg"] = np.concatenate([b.window.sample_deg for b in blocks])
-        return out
+        return per_degree_of(self.recorded_blocks())
+
+    def record_lead_per_degree(self) -> dict[str, np.ndarray]:
+        """``record_lead``'s arrays, named ``lead.<component>.<field>`` (empty without records)."""
+        lead = self.record_lead
+        return {} if lead is None else {f"lead.{k}": v for k, v in per_degree_of([lead]).items()}
 
     def injection_commands(self) -> list:
         return [cmd for b in self.recorded_blocks() for cmd in b.pump.commands]
 
 
+def per_degree_of(blocks: Sequence[BlockOutputs]) -> dict[str, np.ndarray]:
+    """Block outputs concatenated into per-degree arrays, named ``<component>.<field>``."""
+    out: dict[str, np.ndarray] = {}
+    if not blocks:
+        return out
+    for name, rec_of in (("shaft", lambda b: b.shaft), ("air", lambda b: b.air), ("pump", lambda b: b.pump)):
+        recs = [rec_of(b) for b in blocks]
+        for f in fields(recs[0]):
+            v0 = getattr(recs[0], f.name)
+            if isinstance(v0, np.ndarray):
+                out[f"{name}.{f.name}"] = np.concatenate([getattr(r, f.name) for r in recs])
+    for i in range(N_CYLINDERS):
+        recs = [b.cylinders[i] for b in blocks]
+        for f in fields(recs[0]):
+            v0 = getattr(recs[0], f.name)
+            if isinstance(v0, np.ndarray):
+                out[f"cyl{i + 1}.{f.name}"] = np.concatenate([getattr(r, f.name) for r in recs])
+    out["theta_deg"] = np.concatenate([b.window.sample_deg for b in blocks])
+    return out
+
+
 def _default_manifold_mass(airpath: Any, air: AirPathOutput) -> tuple[float, float]:
-    """Manifold gas masses from the air path: its ``manifold_masses()`` if it has one."""
+    """Manifold gas masses from the air path (its ``manifold_masses()``), less what they took ahead of the
+    cylinders (``flows_ahead_kg()``, the flow prediction): that part is still counted in the cylinders."""
     fn = getattr(airpath, "manifold_masses", None)
     if fn is None:
         raise AttributeError("air path has no manifold_masses(); pass Plant(manifold_mass=...)")
-    return fn()
+    mi, me = fn()
+    ahead = getattr(airpath, "flows_ahead_kg", None)
+    if ahead is not None:
+        ahead_in, ahead_ex = ahead()
+        mi, me = mi + ahead_in, me - ahead_ex
+    return mi, me
 
 
 def compact_channels(blocks: Sequence[BlockOutputs]) -> dict[str, np.ndarray]:

@@ -20,9 +20,13 @@ def commands_by_cylinder(pump_out) -> list[list]:
 
 
 def step_cylinder(cylinder, window: BlockWindow, speed_rad_s, air, commands):
-    """Cylinder i <- shaft speed[-1], intake and exhaust manifold (p, T, Y)[-1], its injection commands."""
-    intake = (float(air.intake_p_pa[-1]), float(air.intake_t_k[-1]), air.intake_y[-1])
-    exhaust = (float(air.exhaust_p_pa[-1]), float(air.exhaust_t_k[-1]), air.exhaust_y[-1])
+    """Cylinder i <- shaft speed[-1], intake and exhaust manifold (p, T, Y)[-1] and p[-2] (the pressure a
+    degree before, if the block has one), its injection commands."""
+    def manifold(p, t, y):
+        return (float(p[-1]), float(t[-1]), y[-1], float(p[-2]) if len(p) > 1 else None)
+
+    intake = manifold(air.intake_p_pa, air.intake_t_k, air.intake_y)
+    exhaust = manifold(air.exhaust_p_pa, air.exhaust_t_k, air.exhaust_y)
     return cylinder.advance(window, float(speed_rad_s[-1]), intake, exhaust, commands)
 
 

@@ -15,7 +15,9 @@ irreversibility) is, in J per degree:
 * aftercooler (heat Q_ac to the coolant at T_w):  B_2 = B_ac + Q_ac (1 - T0/T_w) + I_ac,
   I_ac = T0 [dm (s_ac - s_2) + Q_ac / T_w]; the availability Q_ac (1 - T0/T_w) given to the coolant is lost;
 * intake manifold (rigid):  B_ac = B_in,cyl + dA_im + I_im  (I_im the balance residual: mixing of back-flows,
-  and the lag of the Jacobi schedule, the manifold serving the cylinders' block k-1 increments);
+  and the lag of the Jacobi schedule); B_in,cyl is what the manifold took in the block: the cylinders' block
+  k-1 flows, and with the air path's flow prediction (sim_core.airpath.flow_predictor) less the prediction
+  taken in block k-1 plus that of block k, the flows of one engine cycle earlier (the same for the exhaust);
 * exhaust manifold (heat q = h_A (T_e - T0) to ambient):  B_ex,cyl = B_t,in + q (1 - T0/T_e) + dA_em + I_em;
 * turbine (adiabatic, to p0):  B_t,in = B_amb + W_t + I_t,  W_t = dm eta_t dh_is,  h_out = h_e - eta_t dh_is,
   I_t = T0 dm (s_out - s_e);  B_amb is the **exhaust to ambient**;
@@ -31,7 +33,9 @@ Adding them gives the plant balance of an engine cycle (720 deg of engine angle)
 
 dA_stored = dA_cyl + dA_im + dA_em + d(KE_tc) + d(KE_shaft) - W_i' - p0 dV_cyl + a_fch dm_fuel,stored
 + the change of the flows "in flight" (cylinder work and manifold flows of the last block, applied by the
-shaft and the air path one block later), zero at steady state.  m_f,exh is the fuel neither burned nor left in
+shaft and the air path one block later, less what the air path took ahead), zero at steady state.  With the
+flow prediction a cycle is reported only if the records of one engine cycle and one block before it were fed
+(or are the block ``prev``: ``Plant.record_lead``).  m_f,exh is the fuel neither burned nor left in
 the cylinders (fuel that leaves with the exhaust, 0 when the cylinder keeps it); its chemical availability
 leaves with the exhaust.  ``closure`` = left side - right side: it checks that the terms, computed from
 different records (cylinder, air path, shaft), are consistent; the entropy-route I of the compressor,
@@ -45,11 +49,14 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from sim_core.airpath import flow_predictor
+from sim_core.airpath.flow_predictor import CYCLE_DEG
 from sim_core.airpath.turbine import isentropic_drop
 from sim_core.properties.thermo import mix_cp, mix_h, mix_r, mix_s, temperature_from_h
 from sim_core.records import N_CYLINDERS
 from sim_core.second_law.availability import AvailabilityAnalyser
-from sim_core.second_law.terms import DeadState, fuel_chemical_availability, state_functions, stream_dead_gibbs
+from sim_core.second_law.terms import (DeadState, flow_availability, fuel_chemical_availability, state_functions,
+                                       stream_dead_gibbs)
 
 DEG = math.pi / 180.0
 # dry air by mass as the air path takes it in (sim_core.airpath.turbocharger.AIR_Y)
@@ -86,13 +93,14 @@ class PlantBalanceParams:
     mechanical_efficiency: float
     tc_inertia_kg_m2: float
     shaft_inertia_kg_m2: float
+    flow_prediction: bool = False       # the air path's (sim_core.airpath.flow_predictor)
 
     @classmethod
     def from_engine(cls, engine) -> "PlantBalanceParams":
         tc, dyno = engine["turbocharger"], engine["dyno"]
         return cls(tc.ambient_p_pa, tc.ambient_t_k, tc.intake_volume_m3, tc.exhaust_volume_m3,
                    tc.exhaust_heat_loss_w_per_k, tc.aftercooler.coolant_t_k, tc.mechanical_efficiency,
-                   tc.tc_inertia_kg_m2, dyno.inertia_kg_m2)
+                   tc.tc_inertia_kg_m2, dyno.inertia_kg_m2, tc.flow_prediction)
 
     @property
     def dead(self) -> DeadState:
@@ -177,6 +185,11 @@ class PlantBalance:
         self._initial = bool(initial)
         self.analysers = {int(c.cylinder): AvailabilityAnalyser(self.dead, self.a_fch, initial=c)
                           for c in prev.cylinders}
+        # (B_in, B_ex, H_in, H_ex) of the cylinders' flows per block start [deg], for the air path's
+        # prediction (which takes them one engine cycle later); prev's from its own records
+        n = len(prev.shaft.time_s)
+        self._flows = {_block_start(prev.shaft, n): (0.0,) * 4 if self._initial else _record_flows(
+            prev.cylinders, self.dead)}
         # (W, W_i, B_in, B_ex, H_in, H_ex) of the last block fed: zero for the initial outputs (they carry no
         # increments), unknown for a block of a run (the cycle it ends in is then not reported)
         self._prev_cyl = (0.0,) * 6 if self._initial else None
@@ -226,6 +239,11 @@ class PlantBalance:
             d_fuel_store += _stored_fuel(c) - _stored_fuel(cp)
         fuel_exh = fuel_inj - burned - d_fuel_store       # neither burned nor kept: left with the exhaust
         cur_cyl = (w_ind, w_inert, b_in, b_ex, h_in, h_ex)
+        start = _block_start(block.shaft, n)
+        applied = self._applied_flows(start, n)
+        self._flows[start] = cur_cyl[2:6]
+        for key in [k for k in self._flows if k < start - CYCLE_DEG]:
+            del self._flows[key]
         # --- air path of this block (it applied the cylinders' increments of the previous block)
         air, ap = block.air, prev.air
         dts = self._durations(prev.shaft)
@@ -248,7 +266,8 @@ class PlantBalance:
         a_q_ac = q_ac * (1.0 - t0 / p.coolant_t_k)
         a_im, u_im = self._manifold_a(ap, air, "intake", p.intake_volume_m3)
         a_em, u_em = self._manifold_a(ap, air, "exhaust", p.exhaust_volume_m3)
-        prev_b_in, prev_b_ex, prev_h_in, prev_h_ex = (0.0,) * 4 if self._prev_cyl is None else self._prev_cyl[2:6]
+        # what the manifolds took of the cylinders' flows in this block (unknown: the cycle is not reported)
+        prev_b_in, prev_b_ex, prev_h_in, prev_h_ex = (0.0,) * 4 if applied is None else applied
         # first law of the manifolds (rigid): dU = H in - H out - Q; its residual checks the flows and the heat
         e_im = float(out[:, 12].sum()) - prev_h_in - u_im
         e_em = prev_h_ex - float(out[:, 13].sum()) - float(q_em.sum()) - u_em
@@ -266,12 +285,12 @@ class PlantBalance:
         w_hold = float(np.sum(sh.engine_torque_nm) - np.sum(sh.friction_torque_nm) - np.sum(sh.load_torque_nm)) \
             * DEG - d_ke
         prev_w, prev_wi = (0.0, 0.0) if self._prev_cyl is None else self._prev_cyl[:2]
-        in_flight = ((w_ind - prev_w) + (b_ex - prev_b_ex) - (b_in - prev_b_in)) if self._prev_cyl else math.nan
+        in_flight = ((w_ind - prev_w) + (b_ex - prev_b_ex) - (b_in - prev_b_in)) if applied else math.nan
         # --- accumulate
         done = []
         if self._acc is not None:
             a = self._acc
-            if not np.all(np.isfinite(dts)):
+            if not np.all(np.isfinite(dts)) or applied is None:
                 self._acc = None
             else:
                 terms = {
@@ -309,6 +328,22 @@ class PlantBalance:
             self._begin_if_boundary(block)
         return done
 
+    def _ahead(self, start: int):
+        """(B_in, B_ex, H_in, H_ex) the air path took ahead of the cylinders in the block starting at
+        ``start`` (its prediction: the flows one engine cycle earlier); None if they were not fed."""
+        if not (self.p.flow_prediction and flow_predictor.predicted(start)):
+            return (0.0,) * 4
+        return self._flows.get(start - CYCLE_DEG)
+
+    def _applied_flows(self, start: int, n: int):
+        """(B_in, B_ex, H_in, H_ex) the manifolds took in the block starting at ``start``: the previous
+        block's flows, less the prediction they took ahead then, plus this block's (flow_predictor); None if
+        a part is unknown."""
+        before, ahead_then, ahead_now = self._prev_cyl, self._ahead(start - n), self._ahead(start)
+        if before is None or ahead_then is None or ahead_now is None:
+            return None
+        return tuple(x - a + b for x, a, b in zip(before[2:6], ahead_then, ahead_now))
+
     def _manifold_a(self, ap, air, which: str, volume: float) -> tuple[float, float]:
         """(A(end) - A(start), U(end) - U(start)) of a rigid manifold over the block, from its (T, p, Y)
         samples (m = Y p V / (R T))."""
@@ -333,6 +368,25 @@ class PlantBalance:
         for k in PCT_TERMS:
             out[f"{k}_pct"] = 100.0 * out[f"{k}_j"] / fuel if fuel else math.nan
         return out
+
+
+def _block_start(shaft, n: int) -> int:
+    """Engine angle [deg] at which a block of n degrees ending at the shaft record's last sample started."""
+    return int(round(float(shaft.crank_angle_deg[-1]))) - n
+
+
+def _record_flows(cylinders, dead: DeadState) -> tuple[float, float, float, float]:
+    """(B_in, B_ex, H_in, H_ex) of the cylinders' valve flows of one block, from their records (Eq. 12)."""
+    b_in = b_ex = h_in = h_ex = 0.0
+    for c in cylinders:
+        n = len(c.intake_enthalpy_j)
+        b_in += float(flow_availability(np.reshape(c.intake_mass_kg, (n, -1)), c.intake_enthalpy_j,
+                                        c.intake_entropy_j_per_k, dead).sum())
+        b_ex += float(flow_availability(np.reshape(c.exhaust_mass_kg, (n, -1)), c.exhaust_enthalpy_j,
+                                        c.exhaust_entropy_j_per_k, dead).sum())
+        h_in += float(np.sum(c.intake_enthalpy_j))
+        h_ex += float(np.sum(c.exhaust_enthalpy_j))
+    return b_in, b_ex, h_in, h_ex
 
 
 def _stored_fuel(c) -> float:
@@ -398,7 +452,14 @@ def blocks_from_per_degree(pd: dict, block_deg: int) -> list:
 def balance_of_plant_records(plant, engine) -> list[dict]:
     """Plant balances of the engine cycles a ``Plant`` recorded (``record_cycles``; the first recorded cycle
     only leads in, so ``record_cycles`` >= 2 gives ``record_cycles`` - 1 balances)."""
-    return balance_blocks(plant.recorded_blocks(), PlantBalanceParams.from_engine(engine))
+    return balance_blocks(plant.recorded_blocks(), PlantBalanceParams.from_engine(engine), prev=plant.record_lead)
+
+
+def lead_block_from_per_degree(pd: dict, block_deg: int):
+    """The block before the recorded cycles from a run's per-degree arrays (``lead.*``, written with
+    results.npz by ``Plant.record_lead_per_degree``), or None."""
+    lead = {k[len("lead."):]: v for k, v in pd.items() if k.startswith("lead.")}
+    return blocks_from_per_degree(lead, block_deg)[0] if lead else None
 
 
 def balance_of_plant_trace(plant, engine) -> list[dict]:
@@ -454,5 +515,6 @@ def validate_balance(bal: dict, closure_pct: float = 0.1) -> list[str]:
 
 
 __all__ = ["PlantBalance", "PlantBalanceParams", "balance_blocks", "validate_balance", "blocks_from_per_degree",
-           "balance_of_plant_records", "balance_of_plant_trace", "BlockParts", "engine_cycle_rows", "balance_from_terms", "LOSS_TERMS",
-           "IRREVERSIBILITY_TERMS", "STORED_TERMS", "PCT_TERMS", "N_CYLINDERS"]
+           "lead_block_from_per_degree", "balance_of_plant_records", "balance_of_plant_trace", "BlockParts",
+           "engine_cycle_rows", "balance_from_terms", "LOSS_TERMS", "IRREVERSIBILITY_TERMS", "STORED_TERMS",
+           "PCT_TERMS", "N_CYLINDERS"]

@@ -26,6 +26,9 @@ def random_flows(rng, K, scale=4e-5):
 @pytest.mark.validation
 @pytest.mark.parametrize("K", [1, 7, 90])
 def test_mass_and_energy_balances_close_exactly(K):
+    """Two engine cycles of random flows: the manifolds' mass, species and energy change by what came in and
+    went out, exactly, the flow prediction's corrections included (its predictions of random flows are
+    wrong, and every kg of them must still be taken back)."""
     ap = AirPath(AP)
     clock = Clock(1180)
     rng = np.random.default_rng(K)
@@ -44,6 +47,13 @@ def test_mass_and_energy_balances_close_exactly(K):
         s_ex += dme.sum(axis=0)
         h_in += hi.sum()
         h_ex += he.sum()
+    # with the flow prediction the manifolds also took the last block's prediction ahead (flow_predictor)
+    assert ap.predictor is not None and ap.predictor.ahead is not None
+    ahead = ap.predictor.ahead
+    s_in += ahead[:, 0:4].sum(axis=0)
+    h_in += ahead[:, 4].sum()
+    s_ex += ahead[:, 5:9].sum(axis=0)
+    h_ex += ahead[:, 9].sum()
     mi, me = ap.manifold_masses()
     c = ap.counters
     assert out.air_in_kg[-1] == c["air_in_kg"] and out.exhaust_out_kg[-1] == c["exhaust_out_kg"]

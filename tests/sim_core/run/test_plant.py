@@ -12,9 +12,9 @@ from sim_core.run.scenarios import build_plant
 STEADY = CONFIG_DIR / "scenarios" / "steady.yaml"
 
 
-def _plant(K, rpm=1500.0, load=75.0, record=2):
+def _plant(K, rpm=1500.0, load=75.0, record=2, extra=()):
     ls = load_scenario(STEADY, [f"speed_rpm={rpm}", f"load_pct={load}", f"block_deg={K}",
-                                f"record_cycles={record}"])
+                                f"record_cycles={record}", *extra])
     plant = build_plant(ls.engine, ls.scenario)
     plant.c.dyno.hold_speed(rpm / RPM_PER_RAD_S)
     return plant
@@ -68,20 +68,33 @@ def test_two_runs_are_bit_identical():
 
 
 @pytest.mark.validation
-@pytest.mark.xfail(strict=True, reason="issue 11's engine (two valves each, throat exchange) made the block-size "
-                   "coupling lag larger: K = 1 vs 10 differ by 0.21 % in pmax at cycle 2 and 0.68 % / 0.30 % in "
-                   "pmax / imep at cycle 8 (docs/validation.md); open under issue 11, the bound is not widened")
 def test_block_sizes_1_and_10_agree():
-    """K = 1 (strict per-degree lock-step) and K = 10: imep, boost and pmax within 0.2 % (measured 0.06 % before
-    issue 11's engine; 0.21 % in pmax now: a known failure, strict so that a fix is seen)."""
+    """K = 1 (strict per-degree lock-step) and K = 10 from the same start, 6 cycles at 1500 rpm: once the flow
+    prediction has a cycle of history, imep, boost and pmax agree within 0.1 % and the air flow within 0.25 %
+    (measured 0.06 / 0.01 / 0.05 / 0.18 % in cycles 4-6; with the manifolds one block late, as before the
+    prediction, 0.3 / 0.2 / 0.7 / 1.5 %: docs/validation.md, "Block size")."""
     res = {}
     for K in (1, 10):
-        plant = _plant(K, record=1)
-        plant.run_cycles(2)
+        plant = _plant(K, record=0)
+        plant.run_cycles(6)
+        res[K] = plant.cycles[3:]
+        assert plant.k == 6 * 720 // K
+    for c1, c10 in zip(res[1], res[10]):
+        for key in ("imep_bar", "boost_bar", "pmax_main_bar"):
+            assert c10[key] == pytest.approx(c1[key], rel=1e-3), (c1["cycle"], key)
+        assert c10["air_kg_s"] == pytest.approx(c1["air_kg_s"], rel=2.5e-3), c1["cycle"]
+
+
+def test_without_the_coupling_corrections_block_sizes_disagree():
+    """The test above can fail: with the manifolds' flow prediction and the pressure extrapolation off, K = 10
+    is more than 0.3 % off K = 1 in pmax by cycle 6."""
+    res = {}
+    for K in (1, 10):
+        plant = _plant(K, record=0, extra=("turbocharger.flow_prediction=false",
+                                           "cylinder.manifold_extrapolation_deg=0"))
+        plant.run_cycles(6)
         res[K] = plant.cycles[-1]
-        assert plant.k == 2 * 720 // K
-    for key in ("imep_bar", "boost_bar", "pmax_main_bar"):
-        assert res[1][key] == pytest.approx(res[10][key], rel=2e-3), key
+    assert abs(res[10]["pmax_main_bar"] / res[1]["pmax_main_bar"] - 1.0) > 3e-3
 
 
 def test_resume_from_a_snapshot_continues_bit_identically():

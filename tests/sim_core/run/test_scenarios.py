@@ -130,20 +130,20 @@ def test_table1_full_load_torque_and_power(full_load):
     multi-point fit, scripts/calibrate_plant.py --fit)."""
     r1250, r1500 = full_load[1250], full_load[1500]
     assert r1250.converged and r1500.converged
-    # docs/validation.md: model 1491.2 N m and 240.1 kW
+    # docs/validation.md: model 1492.9 N m and 240.2 kW
     assert r1250.last["torque_nm"] == pytest.approx(1520, abs=45)
     assert r1500.last["power_kw"] == pytest.approx(236, abs=7)
-    assert r1250.last["torque_nm"] == pytest.approx(1491.2, abs=1.0)
-    assert r1500.last["power_kw"] == pytest.approx(240.1, abs=0.2)
+    assert r1250.last["torque_nm"] == pytest.approx(1492.9, abs=1.0)
+    assert r1500.last["power_kw"] == pytest.approx(240.2, abs=0.2)
 
 
 @pytest.mark.validation
 def test_full_load_bsfc_boost_and_tc_speed_in_the_papers_ranges(full_load):
     """Nothing was fitted to these: bsfc in 195-240 g/kWh, boost (absolute) on Fig. 2's 1.0-1.7 bar axis,
-    T/C speed <= 45 000 rpm (docs/validation.md: 217.9 / 213.5 g/kWh, 1.449 / 1.682 bar, 34 800 / 42 700 rpm).
+    T/C speed <= 45 000 rpm (docs/validation.md: 217.7 / 213.4 g/kWh, 1.454 / 1.692 bar, 35 100 / 43 300 rpm).
     Issue 11 fitted the turbine area to the 1500 rpm boost (1.5-1.7) and T/C speed (35 000-45 000): those two
     are calibration figures now, asserted in their bands here too."""
-    documented = {1250: (217.9, 1.449, 34800.0), 1500: (213.5, 1.682, 42700.0)}
+    documented = {1250: (217.7, 1.454, 35100.0), 1500: (213.4, 1.692, 43300.0)}
     for rpm, r in full_load.items():
         s = r.last
         assert 195 <= s["bsfc_g_per_kwh"] <= 240, s["bsfc_g_per_kwh"]
@@ -157,13 +157,13 @@ def test_full_load_bsfc_boost_and_tc_speed_in_the_papers_ranges(full_load):
 
 @pytest.mark.validation
 def test_transient_main_chamber_pmax_is_the_documented_miss(ramp):
-    """Fig. 3's pmax axis spans 40-80 bar; docs/validation.md (issue 11's engine with the brake's fill): 60.4 ->
+    """Fig. 3's pmax axis spans 40-80 bar; docs/validation.md (issue 11's engine with the brake's fill): 60.6 ->
     86.3 bar, rising with the load, the end of the ramp above the axis (missed; the multi-point fit had the
     nominal pmax <= 80 bar as a target and left it at 91 bar). Asserted at the documented values (margin 1 bar)
     so a change is seen."""
     cyc = ramp.plant.cycles[ramp.transient_from_cycle:]
     pmax = np.array([c["pmax_main_bar"] for c in cyc])
-    assert ramp.steady["pmax_main_bar"] == pytest.approx(60.4, abs=1.0)
+    assert ramp.steady["pmax_main_bar"] == pytest.approx(60.6, abs=1.0)
     assert pmax[-1] == pytest.approx(86.3, abs=1.0)
     assert pmax.max() <= 86.3 + 1.0
     assert 40.0 <= pmax.min() and pmax.max() > 80.0                      # the documented miss

@@ -35,9 +35,9 @@ def test_nominal_figure_within_the_papers_tolerance(engine_mean, key, paper, tol
 @pytest.mark.validation
 def test_retired_figure_in_cylinder_irreversibility_is_the_documented_difference(engine_mean):
     """Paper: 14.6 % of the fuel availability; not a target (MODEL.md 9, docs/second_law.md 8: burning at the
-    single-zone mean temperature destroys 20-25 %). The model's documented 25.85 % (combustion estimate 23.8)
+    single-zone mean temperature destroys 20-25 %). The model's documented 25.99 % (combustion estimate 23.8)
     is asserted within 0.5 points, so a change that moves it is seen."""
-    assert engine_mean["irreversibility_pct"] == pytest.approx(25.85, abs=0.5)
+    assert engine_mean["irreversibility_pct"] == pytest.approx(25.99, abs=0.5)
     assert engine_mean["combustion_irreversibility_estimate_pct"] == pytest.approx(23.8, abs=0.5)
     assert engine_mean["irreversibility_pct"] - 14.6 > 9.0       # the difference docs/validation.md reports
 

@@ -35,7 +35,7 @@ def _steady(*overrides):
 def steady(request):
     loaded, result = _steady(*request.param)
     params = PlantBalanceParams.from_engine(loaded.engine)
-    blocks = result.plant.recorded_blocks()
+    blocks = [result.plant.record_lead, *result.plant.recorded_blocks()]
     return params, blocks, balance_blocks(blocks, params)
 
 
@@ -136,13 +136,9 @@ def test_impossible_processes_give_negative_irreversibilities(steady):
 def test_the_balance_of_a_run_directory_equals_the_in_process_one(steady, tmp_path):
     """Blocks rebuilt from the per-degree arrays of results.npz give the same balance bit for bit."""
     params, blocks, balances = steady
-    from sim_core.run.plant import Plant
+    from sim_core.run.plant import per_degree_of
 
-    pd = {}
-    fake = Plant.__new__(Plant)
-    fake._records = [blocks]
-    pd = Plant.per_degree(fake)
-    again = balance_blocks(blocks_from_per_degree(pd, len(blocks[0].shaft.time_s)), params)
+    again = balance_blocks(blocks_from_per_degree(per_degree_of(blocks), len(blocks[0].shaft.time_s)), params)
     assert again == balances
 
 
