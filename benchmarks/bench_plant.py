@@ -63,14 +63,13 @@ def main() -> None:
     ap.add_argument("--fuel-models", nargs="+", default=("map",), choices=("map", "moc"),
                     help="fuel_pump.model(s) to time (both: also their ratio, same run)")
     args = ap.parse_args()
-    cycle_ms = CYCLE_MS
-    print(f"in-process plant at {SPEED_RPM:.0f} rpm (real time: {cycle_ms:.0f} ms per engine cycle; "
+    print(f"in-process plant at {SPEED_RPM:.0f} rpm (real time: {CYCLE_MS:.0f} ms per engine cycle; "
           f"best of {args.repeats} x {args.cycles} cycles after {args.warm} warm-up, one process)")
     for k in args.blocks:
         times, cpu = measure_models(k, args.cycles, args.warm, args.repeats, args.fuel_models)
         for model, ms in times.items():
             label = f", fuel {model}" if len(times) > 1 else ""
-            print(f"K = {k:2d} deg{label}: {ms:8.2f} ms compute per engine cycle, {cycle_ms / ms:6.1f} x faster "
+            print(f"K = {k:2d} deg{label}: {ms:8.2f} ms compute per engine cycle, {CYCLE_MS / ms:6.1f} x faster "
                   f"than real time (process CPU time {cpu[model]:.2f} ms)")
         if len(times) == 2:
             print(f"K = {k:2d} deg: moc / map = {times['moc'] / times['map']:.3f} (wall), "

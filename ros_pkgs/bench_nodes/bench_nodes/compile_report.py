@@ -36,3 +36,8 @@ event.register("numba:compile", COUNTER)
 
 def summary() -> str:
     return f"numba compiled {COUNTER.kernels} kernels ({COUNTER.seconds:.1f} s)"
+
+
+def process_summary() -> str:
+    """The closing lines' tail: this process's CPU time and what numba compiled in it."""
+    return f"process CPU {time.process_time():.2f} s; {summary()}"

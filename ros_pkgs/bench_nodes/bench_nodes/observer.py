@@ -128,8 +128,7 @@ def spin_observer(node: Node, kind: str = "events") -> int:
         node.release_gates(executor)
     flush_publishers(node.publishers, log=node.get_logger().info)
     executor.remove_node(node)
-    print(f"{node.get_name()}: {node.messages_handled} messages (process CPU {time.process_time():.2f} s; "
-          f"{compile_report.summary()})", flush=True)
+    print(f"{node.get_name()}: {node.messages_handled} messages ({compile_report.process_summary()})", flush=True)
     return 0
 
 

@@ -87,8 +87,7 @@ def run_physics_node(kind: str, argv: list[str] | None = None) -> int:
         if node.started_at is not None and node.finished_at is not None:
             # wall time of the block exchange itself (start-up and teardown excluded), for benchmarks
             print(f"lockstep: {node.get_name()} {node.blocks_done} blocks in "
-                  f"{node.finished_at - node.started_at:.3f} s (process CPU {time.process_time():.2f} s; "
-                  f"{compile_report.summary()})", flush=True)
+                  f"{node.finished_at - node.started_at:.3f} s ({compile_report.process_summary()})", flush=True)
     except LockstepError as exc:
         print(f"error: {exc}", file=sys.stderr, flush=True)
         code = 3
