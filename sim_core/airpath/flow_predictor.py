@@ -26,8 +26,21 @@ from sim_core.records import N_SPECIES
 
 NCOL = 2 * (N_SPECIES + 1)
 INTAKE_MASS = slice(0, N_SPECIES)
+INTAKE_ENTHALPY = N_SPECIES
 EXHAUST_MASS = slice(N_SPECIES + 1, 2 * N_SPECIES + 1)
+EXHAUST_ENTHALPY = 2 * N_SPECIES + 1
 CYCLE_DEG = 720
+
+
+def stack(intake_mass_kg, intake_enthalpy_j, exhaust_mass_kg, exhaust_enthalpy_j) -> np.ndarray:
+    """The (n, NCOL) flow array of the four flow fields ((n, 4), (n,), (n, 4), (n,))."""
+    return np.column_stack((intake_mass_kg, intake_enthalpy_j, exhaust_mass_kg, exhaust_enthalpy_j))
+
+
+def split(flows: np.ndarray) -> list[np.ndarray]:
+    """The four flow fields of an (n, NCOL) flow array, each contiguous (the inverse of ``stack``)."""
+    return [np.ascontiguousarray(flows[:, c]) for c in (INTAKE_MASS, INTAKE_ENTHALPY, EXHAUST_MASS,
+                                                         EXHAUST_ENTHALPY)]
 
 
 def predicted(start_deg: int) -> bool:

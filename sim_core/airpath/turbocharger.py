@@ -336,9 +336,7 @@ class AirPath:
         arrays = [np.ascontiguousarray(_rows(a, n, name), dtype=np.float64) for a, (name, _) in zip(
             (intake_mass_kg, intake_enthalpy_j, exhaust_mass_kg, exhaust_enthalpy_j), _FLOW_FIELDS)]
         if self.predictor is not None:
-            flows = self.predictor.applied(int(window.start_deg), np.column_stack(arrays))
-            arrays = [np.ascontiguousarray(flows[:, c]) for c in (flow_predictor.INTAKE_MASS, N_SPECIES,
-                                                                   flow_predictor.EXHAUST_MASS, 2 * N_SPECIES + 1)]
+            arrays = flow_predictor.split(self.predictor.applied(int(window.start_deg), flow_predictor.stack(*arrays)))
         return self._run(self._degree_durations(shaft, n), *arrays)
 
     def _degree_durations(self, shaft: ShaftOutput, n: int) -> np.ndarray:

@@ -308,11 +308,10 @@ class Cylinder:
         last, self._manifold_p_last = self._manifold_p_last, (p_i, p_e)
         if self.params.settings.manifold_extrapolation_deg <= 0.0:
             return 0.0, 0.0
-        before = (intake[3] if len(intake) > 3 else None, exhaust[3] if len(exhaust) > 3 else None)
-        if before[0] is None or before[1] is None:
-            if last is None:
-                return 0.0, 0.0
-            before = last
+        given = len(intake) > 3 and intake[3] is not None and len(exhaust) > 3 and exhaust[3] is not None
+        before = (intake[3], exhaust[3]) if given else last
+        if before is None:
+            return 0.0, 0.0
         return p_i - float(before[0]), p_e - float(before[1])
 
     def _log_injection(self) -> None:

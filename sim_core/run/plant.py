@@ -157,8 +157,8 @@ class Plant:
         self._cyl_acc = [None] * N_CYLINDERS
         self._cmd_by_key: dict = {}
         self.record_cycles = int(record_cycles)
+        # (the block before the cycle, the cycle's blocks) of the last record_cycles engine cycles
         self._records: collections.deque = collections.deque(maxlen=max(self.record_cycles, 1))
-        self._record_lead: BlockOutputs | None = None      # the block before the oldest recorded cycle
         self._block_before_cycle = self.prev
         self.on_cycle: list[Callable[[dict], None]] = []
         self._trace: list | None = None
@@ -345,11 +345,7 @@ class Plant:
         self._closure_at_cycle_start = resid
         self.cycles.append(summary)
         if self.record_cycles:
-            if not self._records:
-                self._record_lead = self._block_before_cycle
-            elif len(self._records) == self._records.maxlen:
-                self._record_lead = self._records[0][-1]
-            self._records.append(blocks)
+            self._records.append((self._block_before_cycle, blocks))
         self._block_before_cycle = blocks[-1]
         self._cycle_start = (end_deg, t_end, air_now)
         if len(self._cmd_by_key) > 64:
@@ -361,13 +357,13 @@ class Plant:
     # ------------------------------------------------------------------------------------------------
     def recorded_blocks(self) -> list[BlockOutputs]:
         """Block outputs of the last ``record_cycles`` complete engine cycles, in order."""
-        return [b for cyc in self._records for b in cyc]
+        return [b for _, cyc in self._records for b in cyc]
 
     @property
     def record_lead(self) -> BlockOutputs | None:
         """The block before the oldest recorded cycle (None without records): a plant balance of the records
         starts from it (the air path's flow prediction reaches one engine cycle + one block back)."""
-        return self._record_lead if self._records else None
+        return self._records[0][0] if self._records else None
 
     def clear_records(self) -> None:
         self._records.clear()

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from sim_core.airpath.flow_predictor import NCOL, CycleFlowPredictor, predicted
+from sim_core.airpath.flow_predictor import EXHAUST_MASS, INTAKE_MASS, NCOL, CycleFlowPredictor, predicted, split, stack
 
 
 def _feed(pred, flows_by_block, K):
@@ -40,7 +40,9 @@ def test_every_flow_is_applied_once(K):
     delivered = sum(f.sum(axis=0) for f in flows[:-1])
     total = sum(a.sum(axis=0) for a in applied)
     np.testing.assert_allclose(total, delivered + pred.ahead.sum(axis=0), rtol=0, atol=1e-10)
-    assert pred.ahead_kg() == pytest.approx((pred.ahead[:, 0:4].sum(), pred.ahead[:, 5:9].sum()), abs=1e-15)
+    assert pred.ahead_kg() == pytest.approx((pred.ahead[:, INTAKE_MASS].sum(), pred.ahead[:, EXHAUST_MASS].sum()),
+                                            abs=1e-15)
+    np.testing.assert_array_equal(stack(*split(pred.ahead)), pred.ahead)
 
 
 def test_a_prediction_without_the_cycle_before_is_refused():

@@ -7,6 +7,7 @@ from airpath_helpers import AP, Clock, toy_engine_flows
 from scipy.optimize import fsolve
 
 from sim_core.airpath.compressor import parametric_efficiency, parametric_flow
+from sim_core.airpath.flow_predictor import split
 from sim_core.airpath.turbine import isentropic_drop, nozzle_flow, turbine_efficiency
 from sim_core.airpath.turbocharger import AIR_Y, AirPath
 from sim_core.properties.thermo import FUEL_STOICH_KG_PER_KG, mix_cp, mix_h, mix_r, mix_u, temperature_from_h
@@ -49,11 +50,11 @@ def test_mass_and_energy_balances_close_exactly(K):
         h_ex += he.sum()
     # with the flow prediction the manifolds also took the last block's prediction ahead (flow_predictor)
     assert ap.predictor is not None and ap.predictor.ahead is not None
-    ahead = ap.predictor.ahead
-    s_in += ahead[:, 0:4].sum(axis=0)
-    h_in += ahead[:, 4].sum()
-    s_ex += ahead[:, 5:9].sum(axis=0)
-    h_ex += ahead[:, 9].sum()
+    ahead_in_m, ahead_in_h, ahead_ex_m, ahead_ex_h = split(ap.predictor.ahead)
+    s_in += ahead_in_m.sum(axis=0)
+    h_in += ahead_in_h.sum()
+    s_ex += ahead_ex_m.sum(axis=0)
+    h_ex += ahead_ex_h.sum()
     mi, me = ap.manifold_masses()
     c = ap.counters
     assert out.air_in_kg[-1] == c["air_in_kg"] and out.exhaust_out_kg[-1] == c["exhaust_out_kg"]
