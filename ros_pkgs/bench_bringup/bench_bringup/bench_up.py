@@ -88,7 +88,15 @@ def next_bag_dir(name: str) -> Path:
 
 
 def bench_up(loaded, scenario_name: str, options: UpOptions = UpOptions()) -> UpResult:
-    """Warm up, bring the graph up, run the scenario (or ``options.cycles`` engine cycles), record the bag."""
+    """Warm up, bring the graph up, run the scenario (or ``options.cycles`` engine cycles), record the bag.
+    Refused at once (bench_slot.BenchBusy) while another bench runs in the same ROS domain and namespace."""
+    from bench_bringup.bench_slot import bench_slot, domain_of
+
+    with bench_slot(domain_of(options.domain), options.namespace, f"bench up {scenario_name}"):
+        return _bench_up(loaded, scenario_name, options)
+
+
+def _bench_up(loaded, scenario_name: str, options: UpOptions) -> UpResult:
     import rclpy
 
     from bench_bringup import launcher
