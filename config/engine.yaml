@@ -139,6 +139,9 @@ dyno:                         # sim_core.drivetrain.dyno.DynoParams  (paper Eq. 
   fill_time_constant_s: 0.68  # (0.6803 s gives 20.00 cycles; tau 0.5 s: 15.2, 1.0 s: 28.5, 2.0 s: 54.9 cycles)
   drain_time_constant_s: 0.41  # assumed 0.6 x fill: the rotor pumps the water out against the outlet valve
   fill_dead_time_s: 0.1       # assumed: water transport from the inlet valve to the working compartments
+  # block coupling (docs/components.md): the shaft takes each block's cylinder torques predicted from one engine
+  # cycle earlier, corrected by the actual torques a block later (sim_core.cycle_predictor)
+  torque_prediction: true
   load_cell_bandwidth_hz: 8.0 # assumed (MODEL.md 6: 5-10 Hz): first-order low-pass of the trunnion reading
   full_load_speed_rpm: [1000.0, 1250.0, 1500.0]
   # Table 1: 1520 N m at 1250 rpm, 236 kW at 1500 rpm = 1502.4 N m; 1000 rpm: ASSUMED 1400 N m (turbo

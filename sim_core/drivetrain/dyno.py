@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from sim_core.cycle_predictor import CyclePredictor
 from sim_core.records import BlockWindow, ShaftOutput
 from sim_core.units import RPM_PER_RAD_S
 
@@ -37,6 +38,9 @@ class DynoParams:
     drain_time_constant_s: float = field(default=0.0, metadata={"min": 0.0, "max": 60.0})
     fill_dead_time_s: float = field(default=0.0, metadata={"min": 0.0, "max": 10.0})
     load_cell_bandwidth_hz: float = field(default=0.0, metadata={"min": 0.0})   # 0 = unfiltered
+    # the shaft takes block k's cylinder torques predicted from one engine cycle earlier, corrected a block later
+    # (sim_core.cycle_predictor); False: the block k-1 torques as they are (one block late)
+    torque_prediction: bool = False
 
     def validate(self, where: str) -> None:
         from sim_core.config import ConfigError
@@ -169,7 +173,10 @@ class Dyno:
     low-pass (``load_cell_bandwidth_hz``): ``measured_torque_nm``, the DAQ's brake torque channel.
 
     ``advance(window, engine_torque_nm, friction_torque_nm)``: the per-degree sums over the cylinders of
-    gas + inertia torque and of friction torque (a positive loss) of block k−1 (K samples).
+    gas + inertia torque and of friction torque (a positive loss) of block k−1 (K samples). With
+    ``torque_prediction`` the shaft applies them by the block coupling's rule (sim_core.cycle_predictor): block
+    k's torques predicted by those one engine cycle earlier plus the previous block's prediction error, so the
+    torque pulses act at their own degrees instead of K degrees late; the record's torques are those applied.
     Speed-hold mode (``hold_speed``): ω stays constant; time, the fill and the load torque k(F) ω² still evolve.
     """
 
@@ -189,6 +196,7 @@ class Dyno:
         self._cmd_t = np.array([0.0])
         self._cmd_v = np.array([0.0])
         self.set_lever(lever, settle=True)
+        self.predictor = CyclePredictor(2, "dyno", "cylinder torques") if params.torque_prediction else None
 
     # --- settings (between blocks) ----------------------------------------------------------------
     def set_state(self, speed_rad_s: float, time_s: float | None = None) -> None:
@@ -325,6 +333,9 @@ class Dyno:
         tf = _torque_array("friction_torque_nm", friction_torque_nm, n)
         if np.any(tf < 0.0):
             raise ValueError(f"dyno: friction_torque_nm = {tf[tf < 0.0][0]!r}: must be >= 0 (a loss)")
+        if self.predictor is not None:
+            applied = self.predictor.applied(int(window.start_deg), np.column_stack((te, tf)))
+            te, tf = np.ascontiguousarray(applied[:, 0]), np.ascontiguousarray(applied[:, 1])
         self._prune_command()
         o_t, o_w, o_tl, o_lev, o_kl, o_fill, o_meas = (np.empty(n) for _ in range(7))
         p = self.p

@@ -23,8 +23,10 @@ irreversibility) is, in J per degree:
   I_t = T0 dm (s_out - s_e);  B_amb is the **exhaust to ambient**;
 * T/C shaft:  eta_m W_t = W_c + d(1/2 G_tc w^2);  the bearing loss (1 - eta_m) W_t is an irreversibility;
 * engine shaft:  W' + W_i' = W_b + W_f + d(1/2 G w^2),  W' = sum of the cylinders' p dV work and W_i' the
-  reciprocating inertia work of block k-1 (what the shaft receives in block k), W_b = sum T_L dtheta the brake,
-  W_f = sum T_fr dtheta the friction; with the speed held (steady runs) the dyno's hold work is part of W_b.
+  reciprocating inertia work of block k-1 (what the shaft receives in block k; with the dyno's torque prediction
+  less the prediction taken in block k-1 plus that of block k, as for the manifolds), W_b = sum T_L dtheta the
+  brake, W_f = sum T_fr dtheta the friction (as the shaft applied it); with the speed held (steady runs) the
+  dyno's hold work is part of W_b.
 
 Adding them gives the plant balance of an engine cycle (720 deg of engine angle),
 
@@ -49,8 +51,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from sim_core.airpath import flow_predictor
-from sim_core.airpath.flow_predictor import CYCLE_DEG
+from sim_core.cycle_predictor import CYCLE_DEG, predicted
 from sim_core.airpath.turbine import isentropic_drop
 from sim_core.properties.thermo import mix_cp, mix_h, mix_r, mix_s, temperature_from_h
 from sim_core.records import N_CYLINDERS
@@ -94,13 +95,14 @@ class PlantBalanceParams:
     tc_inertia_kg_m2: float
     shaft_inertia_kg_m2: float
     flow_prediction: bool = False       # the air path's (sim_core.airpath.flow_predictor)
+    torque_prediction: bool = False     # the engine shaft's (sim_core.drivetrain.dyno)
 
     @classmethod
     def from_engine(cls, engine) -> "PlantBalanceParams":
         tc, dyno = engine["turbocharger"], engine["dyno"]
         return cls(tc.ambient_p_pa, tc.ambient_t_k, tc.intake_volume_m3, tc.exhaust_volume_m3,
                    tc.exhaust_heat_loss_w_per_k, tc.aftercooler.coolant_t_k, tc.mechanical_efficiency,
-                   tc.tc_inertia_kg_m2, dyno.inertia_kg_m2, tc.flow_prediction)
+                   tc.tc_inertia_kg_m2, dyno.inertia_kg_m2, tc.flow_prediction, dyno.torque_prediction)
 
     @property
     def dead(self) -> DeadState:
@@ -185,10 +187,10 @@ class PlantBalance:
         self._initial = bool(initial)
         self.analysers = {int(c.cylinder): AvailabilityAnalyser(self.dead, self.a_fch, initial=c)
                           for c in prev.cylinders}
-        # (B_in, B_ex, H_in, H_ex) of the cylinders' flows per block start [deg], for the air path's
-        # prediction (which takes them one engine cycle later); prev's from its own records
+        # (W, W_i, B_in, B_ex, H_in, H_ex) of the cylinders per block start [deg], for the shaft's and the air
+        # path's predictions (which take them one engine cycle later); prev's from its own records
         n = len(prev.shaft.time_s)
-        self._flows = {_block_start(prev.shaft, n): (0.0,) * 4 if self._initial else _record_flows(
+        self._flows = {_block_start(prev.shaft, n): (0.0,) * 6 if self._initial else _record_terms(
             prev.cylinders, self.dead)}
         # (W, W_i, B_in, B_ex, H_in, H_ex) of the last block fed: zero for the initial outputs (they carry no
         # increments), unknown for a block of a run (the cycle it ends in is then not reported)
@@ -240,8 +242,8 @@ class PlantBalance:
         fuel_exh = fuel_inj - burned - d_fuel_store       # neither burned nor kept: left with the exhaust
         cur_cyl = (w_ind, w_inert, b_in, b_ex, h_in, h_ex)
         start = _block_start(block.shaft, n)
-        applied = self._applied_flows(start, n)
-        self._flows[start] = cur_cyl[2:6]
+        applied = self._applied(start, n)
+        self._flows[start] = cur_cyl
         for key in [k for k in self._flows if k < start - CYCLE_DEG]:
             del self._flows[key]
         # --- air path of this block (it applied the cylinders' increments of the previous block)
@@ -267,7 +269,7 @@ class PlantBalance:
         a_im, u_im = self._manifold_a(ap, air, "intake", p.intake_volume_m3)
         a_em, u_em = self._manifold_a(ap, air, "exhaust", p.exhaust_volume_m3)
         # what the manifolds took of the cylinders' flows in this block (unknown: the cycle is not reported)
-        prev_b_in, prev_b_ex, prev_h_in, prev_h_ex = (0.0,) * 4 if applied is None else applied
+        recv_w, recv_wi, prev_b_in, prev_b_ex, prev_h_in, prev_h_ex = (0.0,) * 6 if applied is None else applied
         # first law of the manifolds (rigid): dU = H in - H out - Q; its residual checks the flows and the heat
         e_im = float(out[:, 12].sum()) - prev_h_in - u_im
         e_em = prev_h_ex - float(out[:, 13].sum()) - float(q_em.sum()) - u_em
@@ -276,7 +278,8 @@ class PlantBalance:
         w_tc = np.concatenate([np.asarray(ap.tc_speed_rad_s)[-1:], np.asarray(air.tc_speed_rad_s)])
         d_ke_tc = 0.5 * p.tc_inertia_kg_m2 * float(w_tc[-1] ** 2 - w_tc[0] ** 2)
         f_tc = (1.0 - p.mechanical_efficiency) * w_t
-        # --- engine shaft (it received the cylinders' torques of the previous block)
+        # --- engine shaft (it received the cylinders' torques of the previous block, with the torque prediction
+        # less what it took ahead then, plus this block's prediction: recv_w, recv_wi)
         sh = block.shaft
         w = np.concatenate([np.asarray(prev.shaft.speed_rad_s)[-1:], np.asarray(sh.speed_rad_s)])
         d_ke = 0.5 * p.shaft_inertia_kg_m2 * float(w[-1] ** 2 - w[0] ** 2)
@@ -284,8 +287,7 @@ class PlantBalance:
         w_fric = float(np.sum(sh.friction_torque_nm)) * DEG
         w_hold = float(np.sum(sh.engine_torque_nm) - np.sum(sh.friction_torque_nm) - np.sum(sh.load_torque_nm)) \
             * DEG - d_ke
-        prev_w, prev_wi = (0.0, 0.0) if self._prev_cyl is None else self._prev_cyl[:2]
-        in_flight = ((w_ind - prev_w) + (b_ex - prev_b_ex) - (b_in - prev_b_in)) if applied else math.nan
+        in_flight = ((w_ind - recv_w) + (b_ex - prev_b_ex) - (b_in - prev_b_in)) if applied else math.nan
         # --- accumulate
         done = []
         if self._acc is not None:
@@ -305,7 +307,7 @@ class PlantBalance:
                     "turbocharger_friction": f_tc,
                     "cylinder_stored_change": d_a - (w_ind - work_avail),
                     "intake_manifold_stored_change": a_im, "exhaust_manifold_stored_change": a_em,
-                    "turbocharger_kinetic_change": d_ke_tc, "shaft_kinetic_change": d_ke - prev_wi,
+                    "turbocharger_kinetic_change": d_ke_tc, "shaft_kinetic_change": d_ke - recv_wi,
                     "fuel_stored_change": self.a_fch * d_fuel_store, "in_flight_change": in_flight,
                     "indicated_work": w_ind, "exhaust": b_ex, "intake_flow_availability": b_in,
                     "compressor_work": w_c, "turbine_work": w_t,
@@ -329,20 +331,23 @@ class PlantBalance:
         return done
 
     def _ahead(self, start: int):
-        """(B_in, B_ex, H_in, H_ex) the air path took ahead of the cylinders in the block starting at
-        ``start`` (its prediction: the flows one engine cycle earlier); None if they were not fed."""
-        if not (self.p.flow_prediction and flow_predictor.predicted(start)):
-            return (0.0,) * 4
-        return self._flows.get(start - CYCLE_DEG)
+        """(W, W_i, B_in, B_ex, H_in, H_ex) the shaft and the air path took ahead of the cylinders in the block
+        starting at ``start`` (their predictions: the cylinders' of one engine cycle earlier; zero where a
+        component does not predict); None if they were not fed."""
+        on = (self.p.torque_prediction,) * 2 + (self.p.flow_prediction,) * 4
+        if not (any(on) and predicted(start)):
+            return (0.0,) * 6
+        earlier = self._flows.get(start - CYCLE_DEG)
+        return None if earlier is None else tuple(x if o else 0.0 for x, o in zip(earlier, on))
 
-    def _applied_flows(self, start: int, n: int):
-        """(B_in, B_ex, H_in, H_ex) the manifolds took in the block starting at ``start``: the previous
-        block's flows, less the prediction they took ahead then, plus this block's (flow_predictor); None if
-        a part is unknown."""
+    def _applied(self, start: int, n: int):
+        """(W, W_i, B_in, B_ex, H_in, H_ex) the shaft and the manifolds took in the block starting at ``start``:
+        the previous block's, less the prediction they took ahead then, plus this block's
+        (sim_core.cycle_predictor); None if a part is unknown."""
         before, ahead_then, ahead_now = self._prev_cyl, self._ahead(start - n), self._ahead(start)
         if before is None or ahead_then is None or ahead_now is None:
             return None
-        return tuple(x - a + b for x, a, b in zip(before[2:6], ahead_then, ahead_now))
+        return tuple(x - a + b for x, a, b in zip(before, ahead_then, ahead_now))
 
     def _manifold_a(self, ap, air, which: str, volume: float) -> tuple[float, float]:
         """(A(end) - A(start), U(end) - U(start)) of a rigid manifold over the block, from its (T, p, Y)
@@ -375,10 +380,13 @@ def _block_start(shaft, n: int) -> int:
     return int(round(float(shaft.crank_angle_deg[-1]))) - n
 
 
-def _record_flows(cylinders, dead: DeadState) -> tuple[float, float, float, float]:
-    """(B_in, B_ex, H_in, H_ex) of the cylinders' valve flows of one block, from their records (Eq. 12)."""
-    b_in = b_ex = h_in = h_ex = 0.0
+def _record_terms(cylinders, dead: DeadState) -> tuple[float, ...]:
+    """(W, W_i, B_in, B_ex, H_in, H_ex) of one block from the cylinders' records: p dV and reciprocating inertia
+    work, and the valve flows' availability (Eq. 12) and enthalpy."""
+    w = w_i = b_in = b_ex = h_in = h_ex = 0.0
     for c in cylinders:
+        w += float(np.sum(c.work_j))
+        w_i += float(np.sum(c.inertia_torque_nm)) * DEG
         n = len(c.intake_enthalpy_j)
         b_in += float(flow_availability(np.reshape(c.intake_mass_kg, (n, -1)), c.intake_enthalpy_j,
                                         c.intake_entropy_j_per_k, dead).sum())
@@ -386,7 +394,7 @@ def _record_flows(cylinders, dead: DeadState) -> tuple[float, float, float, floa
                                         c.exhaust_entropy_j_per_k, dead).sum())
         h_in += float(np.sum(c.intake_enthalpy_j))
         h_ex += float(np.sum(c.exhaust_enthalpy_j))
-    return b_in, b_ex, h_in, h_ex
+    return w, w_i, b_in, b_ex, h_in, h_ex
 
 
 def _stored_fuel(c) -> float:

@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from sim_core.airpath.flow_predictor import EXHAUST_MASS, INTAKE_MASS, NCOL, CycleFlowPredictor, predicted, split, stack
+from sim_core.airpath.flow_predictor import EXHAUST_MASS, INTAKE_MASS, NCOL, CycleFlowPredictor, split, stack
+from sim_core.cycle_predictor import predicted
 
 
 def _feed(pred, flows_by_block, K):

@@ -37,7 +37,9 @@ def test_constant_net_torque_gives_the_analytic_speed_change(K):
 
 @pytest.mark.validation
 def test_load_torque_is_k_omega_squared_and_tends_to_the_balance():
-    d = Dyno(DP, 1200 * RPM, lever=0.6)
+    """The exact solution for a constant torque from theta = 0: without the torque prediction, whose first
+    predicted block (at 720 deg) applies the previous block's torques and its own (the one-block catch-up)."""
+    d = Dyno(dataclasses.replace(DP, torque_prediction=False), 1200 * RPM, lever=0.6)
     k = d.load_coefficient(0.6)
     T = 1400.0
     out = run(d, T + 150.0, 150.0, 7200, K=60)
@@ -221,3 +223,42 @@ def test_config_fill_points_must_run_from_0_to_1():
         data = dict(read_yaml_section("dyno"), fill_points=points)
         with pytest.raises(ConfigError, match="must rise strictly from 0 to 1"):
             from_dict(DynoParams, data, "dyno")
+
+
+def _fed_periodic(d, K: int, cycles: int):
+    """Feed the dyno, held at 1200 rpm, a 720-deg periodic engine and friction torque the way the plant does
+    (window k gets the torques of block k-1); returns (applied engine, applied friction, fed engine, fed
+    friction) per degree of the windows."""
+    d.hold_speed(1200 * RPM)
+    te_of = lambda th: 1500.0 + 800.0 * np.sin(3 * th * DTH) + 90.0 * np.cos(th * DTH)  # noqa: E731
+    tf_of = lambda th: 150.0 + 20.0 * np.cos(6 * th * DTH)  # noqa: E731
+    out, fed = [], []
+    for k in range(cycles * 720 // K):
+        th = np.arange((k - 1) * K, k * K, dtype=np.float64)   # the degrees of block k-1
+        fed.append((te_of(th), tf_of(th)))
+        out.append(d.advance(BlockWindow(k, k * K, K), *fed[-1]))
+    cat = lambda f: np.concatenate(f)  # noqa: E731
+    return (cat([o.engine_torque_nm for o in out]), cat([o.friction_torque_nm for o in out]),
+            cat([f[0] for f in fed]), cat([f[1] for f in fed]))
+
+
+@pytest.mark.parametrize("K", [1, 10, 60])
+def test_the_torque_prediction_applies_each_torque_at_its_own_degree_and_exactly_once(K):
+    """With torque_prediction the shaft takes block k's torques predicted from one engine cycle earlier, plus the
+    previous block's prediction error (sim_core.cycle_predictor): a periodic torque then acts at its own
+    degrees from the second predicted block on, where without it every torque acts K degrees late. Every fed
+    torque is applied once: the applied sum equals the fed sum plus what the last block took ahead."""
+    d = Dyno(dataclasses.replace(DP, torque_prediction=True), 1200 * RPM, lever=0.3)
+    te, tf, fed_te, fed_tf = _fed_periodic(d, K, 3)
+    own = 720 + K                                  # the first block after the catch-up at 720 deg
+    th = np.arange(own, te.shape[0], dtype=np.float64)
+    want = 1500.0 + 800.0 * np.sin(3 * th * DTH) + 90.0 * np.cos(th * DTH)
+    assert np.max(np.abs(te[own:] - want)) < 1e-9
+    ahead = d.predictor.ahead
+    assert abs(te.sum() - (fed_te.sum() + ahead[:, 0].sum())) < 1e-12 * abs(fed_te).sum()
+    assert abs(tf.sum() - (fed_tf.sum() + ahead[:, 1].sum())) < 1e-12 * abs(fed_tf).sum()
+    # without the prediction the same torques act K degrees late
+    d0 = Dyno(dataclasses.replace(DP, torque_prediction=False), 1200 * RPM, lever=0.3)
+    te0, _, fed_te0, _ = _fed_periodic(d0, K, 3)
+    np.testing.assert_array_equal(te0, fed_te0)
+    assert np.max(np.abs(te0[own:] - want)) > 1.0

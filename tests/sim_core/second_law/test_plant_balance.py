@@ -162,3 +162,26 @@ def test_a_run_from_the_initial_outputs_balances_from_its_first_cycle(block_deg)
         assert abs(b["closure_pct"]) < 0.1, b["closure_pct"]
     assert [b["start_deg"] for b in balance_blocks(blocks, params, prev=first)] == [720.0]
     assert balance_blocks(blocks, params, prev=first)[0] == from_start[1]
+
+
+def test_the_balance_closes_through_a_load_ramp_counting_what_the_shaft_and_manifolds_took_ahead():
+    """Through the load build-up (free shaft, speed and torques changing every cycle) the balance closes to
+    rounding, because it applies the block coupling's rule as the components do: the shaft and the manifolds
+    took part of each block's cylinder work and flows one engine cycle ahead (sim_core.cycle_predictor). A
+    balance that ignored the shaft's prediction would miss by a changing part of a block's work."""
+    from sim_core.run.scenario_config import load_scenario
+    from sim_core.run.scenarios import run_scenario
+
+    loaded = load_scenario(ROOT / "config/scenarios/load_ramp.yaml", ["transient_cycles=12", "record_cycles=12"])
+    assert loaded.engine["dyno"].torque_prediction and loaded.engine["turbocharger"].flow_prediction
+    plant = run_scenario(loaded).plant
+    params = PlantBalanceParams.from_engine(loaded.engine)
+    balances = balance_blocks(plant.recorded_blocks(), params, prev=plant.record_lead)
+    assert len(balances) == 11
+    durations = [b["end_time_s"] - b["start_time_s"] for b in balances]
+    assert max(durations) / min(durations) > 1.005    # the shaft slows through the ramp: a transient
+    for b in balances:
+        assert abs(b["closure_pct"]) < 1e-9, b["closure_pct"]
+    blind = dataclasses.replace(params, torque_prediction=False)
+    missed = [abs(b["closure_pct"]) for b in balance_blocks(plant.recorded_blocks(), blind, prev=plant.record_lead)]
+    assert max(missed) > 1e-3, max(missed)
