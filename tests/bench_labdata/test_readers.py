@@ -106,7 +106,9 @@ def test_truncated_csv_is_refused_naming_file_and_line(tmp_path, trace):
     f = write_time_csv(tmp_path / "lab.csv", t, {"n_eng": ("rpm", n), "p": ("bar", n / 1000)})
     text = f.read_text()
     lines = text.count("\n")
-    for cut in (len(text) - 3, len(text) // 2 + 7):
+    mid = text.index("\n", len(text) // 2) + 7                   # 7 characters into a line: cut inside it
+    assert "\n" not in text[mid - 6:mid + 1]                     # the line goes on past the cut
+    for cut in (len(text) - 3, mid):
         g = tmp_path / f"cut{cut}.csv"
         g.write_text(text[:cut])
         with pytest.raises(LabDataError) as err:
