@@ -190,7 +190,7 @@ class PlantBalance:
         # (W, W_i, B_in, B_ex, H_in, H_ex) of the cylinders per block start [deg], for the shaft's and the air
         # path's predictions (which take them one engine cycle later); prev's from its own records
         n = len(prev.shaft.time_s)
-        self._flows = {_block_start(prev.shaft, n): (0.0,) * 6 if self._initial else _record_terms(
+        self._cyl_terms = {_block_start(prev.shaft, n): (0.0,) * 6 if self._initial else _record_terms(
             prev.cylinders, self.dead)}
         # (W, W_i, B_in, B_ex, H_in, H_ex) of the last block fed: zero for the initial outputs (they carry no
         # increments), unknown for a block of a run (the cycle it ends in is then not reported)
@@ -243,9 +243,9 @@ class PlantBalance:
         cur_cyl = (w_ind, w_inert, b_in, b_ex, h_in, h_ex)
         start = _block_start(block.shaft, n)
         applied = self._applied(start, n)
-        self._flows[start] = cur_cyl
-        for key in [k for k in self._flows if k < start - CYCLE_DEG]:
-            del self._flows[key]
+        self._cyl_terms[start] = cur_cyl
+        for key in [k for k in self._cyl_terms if k < start - CYCLE_DEG]:
+            del self._cyl_terms[key]
         # --- air path of this block (it applied the cylinders' increments of the previous block)
         air, ap = block.air, prev.air
         dts = self._durations(prev.shaft)
@@ -337,7 +337,7 @@ class PlantBalance:
         on = (self.p.torque_prediction,) * 2 + (self.p.flow_prediction,) * 4
         if not (any(on) and predicted(start)):
             return (0.0,) * 6
-        earlier = self._flows.get(start - CYCLE_DEG)
+        earlier = self._cyl_terms.get(start - CYCLE_DEG)
         return None if earlier is None else tuple(x if o else 0.0 for x, o in zip(earlier, on))
 
     def _applied(self, start: int, n: int):
