@@ -83,8 +83,10 @@ def run(args) -> int:
     loaded = load_scenario(path, args.overrides)
     if args.cycles is not None and args.cycles < 1:
         raise ConfigError(f"--cycles = {args.cycles}: must be >= 1")
-    if args.domain is not None and not 0 <= args.domain <= 232:
-        raise ConfigError(f"--domain = {args.domain}: must be a ROS domain id in 0..232")
+    from bench_bringup.bench_slot import MAX_DOMAIN_ID
+
+    if args.domain is not None and not 0 <= args.domain <= MAX_DOMAIN_ID:
+        raise ConfigError(f"--domain = {args.domain}: must be a ROS domain id in 0..{MAX_DOMAIN_ID}")
     import re
 
     if args.namespace and not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", args.namespace.strip("/")):

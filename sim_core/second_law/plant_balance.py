@@ -287,7 +287,7 @@ class PlantBalance:
         w_fric = float(np.sum(sh.friction_torque_nm)) * DEG
         w_hold = float(np.sum(sh.engine_torque_nm) - np.sum(sh.friction_torque_nm) - np.sum(sh.load_torque_nm)) \
             * DEG - d_ke
-        in_flight = ((w_ind - recv_w) + (b_ex - prev_b_ex) - (b_in - prev_b_in)) if applied else math.nan
+        in_flight = ((w_ind - recv_w) + (b_ex - prev_b_ex) - (b_in - prev_b_in)) if applied is not None else math.nan
         # --- accumulate
         done = []
         if self._acc is not None:

@@ -23,6 +23,10 @@ from pathlib import Path
 from sim_core.config import ConfigError
 
 
+MAX_DOMAIN_ID = 232
+"""The largest ROS domain id (Fast DDS's port mapping leaves room for 0..232)."""
+
+
 class BenchBusy(ConfigError):
     """Another bench runs in this ROS domain and namespace on this host."""
 
@@ -34,8 +38,8 @@ def domain_of(domain: int | None, env=os.environ) -> int:
     text = env.get("ROS_DOMAIN_ID", "").strip()
     if not text:
         return 0
-    if not text.isdigit() or int(text) > 232:
-        raise ConfigError(f"ROS_DOMAIN_ID = {text!r}: must be a ROS domain id in 0..232")
+    if not text.isdigit() or int(text) > MAX_DOMAIN_ID:
+        raise ConfigError(f"ROS_DOMAIN_ID = {text!r}: must be a ROS domain id in 0..{MAX_DOMAIN_ID}")
     return int(text)
 
 

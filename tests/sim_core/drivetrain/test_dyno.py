@@ -225,17 +225,21 @@ def test_config_fill_points_must_run_from_0_to_1():
             from_dict(DynoParams, data, "dyno")
 
 
+def _periodic_engine_torque(th):
+    """A 720-deg periodic engine torque [N m] at engine angles th [deg]."""
+    return 1500.0 + 800.0 * np.sin(3 * th * DTH) + 90.0 * np.cos(th * DTH)
+
+
 def _fed_periodic(d, K: int, cycles: int):
-    """Feed the dyno, held at 1200 rpm, a 720-deg periodic engine and friction torque the way the plant does
-    (window k gets the torques of block k-1); returns (applied engine, applied friction, fed engine, fed
-    friction) per degree of the windows."""
+    """Feed the dyno, held at 1200 rpm, a periodic engine (``_periodic_engine_torque``) and friction torque the
+    way the plant does (window k gets the torques of block k-1); returns (applied engine, applied friction, fed
+    engine, fed friction) per degree of the windows."""
     d.hold_speed(1200 * RPM)
-    te_of = lambda th: 1500.0 + 800.0 * np.sin(3 * th * DTH) + 90.0 * np.cos(th * DTH)  # noqa: E731
     tf_of = lambda th: 150.0 + 20.0 * np.cos(6 * th * DTH)  # noqa: E731
     out, fed = [], []
     for k in range(cycles * 720 // K):
         th = np.arange((k - 1) * K, k * K, dtype=np.float64)   # the degrees of block k-1
-        fed.append((te_of(th), tf_of(th)))
+        fed.append((_periodic_engine_torque(th), tf_of(th)))
         out.append(d.advance(BlockWindow(k, k * K, K), *fed[-1]))
     cat = lambda f: np.concatenate(f)  # noqa: E731
     return (cat([o.engine_torque_nm for o in out]), cat([o.friction_torque_nm for o in out]),
@@ -252,7 +256,7 @@ def test_the_torque_prediction_applies_each_torque_at_its_own_degree_and_exactly
     te, tf, fed_te, fed_tf = _fed_periodic(d, K, 3)
     own = 720 + K                                  # the first block after the catch-up at 720 deg
     th = np.arange(own, te.shape[0], dtype=np.float64)
-    want = 1500.0 + 800.0 * np.sin(3 * th * DTH) + 90.0 * np.cos(th * DTH)
+    want = _periodic_engine_torque(th)
     assert np.max(np.abs(te[own:] - want)) < 1e-9
     ahead = d.predictor.ahead
     assert abs(te.sum() - (fed_te.sum() + ahead[:, 0].sum())) < 1e-12 * abs(fed_te).sum()
