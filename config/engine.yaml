@@ -140,7 +140,8 @@ dyno:                         # sim_core.drivetrain.dyno.DynoParams  (paper Eq. 
   drain_time_constant_s: 0.41  # assumed 0.6 x fill: the rotor pumps the water out against the outlet valve
   fill_dead_time_s: 0.1       # assumed: water transport from the inlet valve to the working compartments
   # block coupling (docs/components.md): the shaft takes each block's cylinder torques predicted from one engine
-  # cycle earlier, corrected by the actual torques a block later (sim_core.cycle_predictor)
+  # cycle earlier, corrected by the actual torques a block later (sim_core.cycle_predictor; blocks of at most
+  # MAX_PREDICTED_BLOCK_DEG = 40 deg: longer ones take the torques a block late)
   torque_prediction: true
   load_cell_bandwidth_hz: 8.0 # assumed (MODEL.md 6: 5-10 Hz): first-order low-pass of the trunnion reading
   full_load_speed_rpm: [1000.0, 1250.0, 1500.0]
@@ -275,7 +276,8 @@ turbocharger:                 # sim_core.airpath.turbocharger.AirPathParams  (MO
   initial_exhaust_t_k: 700.0
   initial_tc_speed_rpm: 30000.0
   # block coupling (docs/components.md): the manifolds take each block's cylinder flows predicted from one
-  # engine cycle earlier, corrected by the actual flows a block later (sim_core.airpath.flow_predictor)
+  # engine cycle earlier, corrected by the actual flows a block later (sim_core.airpath.flow_predictor; blocks
+  # of at most 40 deg, sim_core.cycle_predictor.MAX_PREDICTED_BLOCK_DEG: beyond it the rule diverges)
   flow_prediction: true
   compressor:                 # sim_core.airpath.compressor.CompressorParams
     map_kind: parametric      # or "table" with map_file (see config/compressor_map_example.csv)

@@ -20,10 +20,19 @@ import numpy as np
 CYCLE_DEG = 720
 
 
-def predicted(start_deg: int) -> bool:
-    """Whether the block starting at engine angle ``start_deg`` is predicted (one whole engine cycle lies before
-    it): the rule every party of a balance applies alike."""
-    return int(start_deg) >= CYCLE_DEG
+# The prediction's correction lags one block, so it helps only while a block is short against the cycle. At
+# 1500 rpm, speed held, cycles 4-5 against K = 1 (docs/components.md, "Block coupling"): K = 20 with it air
+# flow 0.4 %, without 5.4 %; K = 40 0.5 % / 7.7 %; K = 60 pmax +1.5 % / -1.4 %, air -7.6 % / -4.9 %; from
+# K = 180 on it diverges (K = 720: NaN manifold pressures in the sixth block). Longer blocks take their
+# partners' increments one block late, unpredicted.
+MAX_PREDICTED_BLOCK_DEG = 40
+
+
+def predicted(start_deg: int, n_deg: int) -> bool:
+    """Whether the block of ``n_deg`` degrees starting at engine angle ``start_deg`` is predicted (one whole
+    engine cycle lies before it, and the block is at most MAX_PREDICTED_BLOCK_DEG long): the rule every party
+    of a balance applies alike."""
+    return int(start_deg) >= CYCLE_DEG and int(n_deg) <= MAX_PREDICTED_BLOCK_DEG
 
 
 def _rows(first_deg: int, n: int):
@@ -54,7 +63,7 @@ class CyclePredictor:
         out = actual_prev.copy()
         if self.ahead is not None:
             out -= self.ahead
-        if predicted(start_deg):
+        if predicted(start_deg, n):
             rows = _rows(start_deg, n)
             if not self.known[rows].all():
                 raise ValueError(f"{self.owner}: the prediction for the block at theta = {start_deg} deg needs "

@@ -330,12 +330,12 @@ class PlantBalance:
             self._begin_if_boundary(block)
         return done
 
-    def _ahead(self, start: int):
+    def _ahead(self, start: int, n: int):
         """(W, W_i, B_in, B_ex, H_in, H_ex) the shaft and the air path took ahead of the cylinders in the block
-        starting at ``start`` (their predictions: the cylinders' of one engine cycle earlier; zero where a
-        component does not predict); None if they were not fed."""
+        of ``n`` degrees starting at ``start`` (their predictions: the cylinders' of one engine cycle earlier;
+        zero where a component or the block size does not predict); None if they were not fed."""
         on = (self.p.torque_prediction,) * 2 + (self.p.flow_prediction,) * 4
-        if not (any(on) and predicted(start)):
+        if not (any(on) and predicted(start, n)):
             return (0.0,) * 6
         earlier = self._cyl_terms.get(start - CYCLE_DEG)
         return None if earlier is None else tuple(x if o else 0.0 for x, o in zip(earlier, on))
@@ -344,7 +344,7 @@ class PlantBalance:
         """(W, W_i, B_in, B_ex, H_in, H_ex) the shaft and the manifolds took in the block starting at ``start``:
         the previous block's, less the prediction they took ahead then, plus this block's
         (sim_core.cycle_predictor); None if a part is unknown."""
-        before, ahead_then, ahead_now = self._prev_cyl, self._ahead(start - n), self._ahead(start)
+        before, ahead_then, ahead_now = self._prev_cyl, self._ahead(start - n, n), self._ahead(start, n)
         if before is None or ahead_then is None or ahead_now is None:
             return None
         return tuple(x - a + b for x, a, b in zip(before, ahead_then, ahead_now))

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from sim_core.airpath.flow_predictor import EXHAUST_MASS, INTAKE_MASS, NCOL, CycleFlowPredictor, split, stack
-from sim_core.cycle_predictor import predicted
+from sim_core.cycle_predictor import MAX_PREDICTED_BLOCK_DEG, predicted
 
 
 def _feed(pred, flows_by_block, K):
@@ -16,7 +16,7 @@ def _feed(pred, flows_by_block, K):
     return applied
 
 
-@pytest.mark.parametrize("K", [1, 10, 720])
+@pytest.mark.parametrize("K", [1, 10, MAX_PREDICTED_BLOCK_DEG])
 def test_periodic_flows_are_applied_in_their_own_block_after_one_cycle(K):
     """Flows that repeat every engine cycle: from the second cycle on, block k takes block k's own flows
     (without the prediction it would take block k-1's)."""
@@ -27,7 +27,20 @@ def test_periodic_flows_are_applied_in_their_own_block_after_one_cycle(K):
     n = 720 // K
     for k in range(n + 1, 3 * n):
         np.testing.assert_array_equal(applied[k], flows[k])
-    assert not predicted(720 - K) and predicted(720)
+    assert not predicted(720 - K, K) and predicted(720, K)
+
+
+@pytest.mark.parametrize("K", [60, 720])
+def test_a_block_longer_than_the_predicted_limit_takes_the_flows_one_block_late(K):
+    """Above MAX_PREDICTED_BLOCK_DEG the prediction would lag its own correction too far (at K = 720 it
+    extrapolates 2 A(k-1) - A(k-2) and the manifolds diverge): such blocks take the previous block's flows."""
+    rng = np.random.default_rng(K)
+    flows = [rng.normal(size=(K, NCOL)) for _ in range(3 * 720 // K)]
+    pred = CycleFlowPredictor()
+    applied = _feed(pred, flows, K)
+    for k in range(1, len(flows)):
+        np.testing.assert_array_equal(applied[k], flows[k - 1])
+    assert pred.ahead is None and pred.ahead_kg() == (0.0, 0.0) and not predicted(720, K)
 
 
 @pytest.mark.parametrize("K", [1, 7, 10])

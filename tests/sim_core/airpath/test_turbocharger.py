@@ -10,6 +10,7 @@ from sim_core.airpath.compressor import parametric_efficiency, parametric_flow
 from sim_core.airpath.flow_predictor import split
 from sim_core.airpath.turbine import isentropic_drop, nozzle_flow, turbine_efficiency
 from sim_core.airpath.turbocharger import AIR_Y, AirPath
+from sim_core.cycle_predictor import MAX_PREDICTED_BLOCK_DEG
 from sim_core.properties.thermo import FUEL_STOICH_KG_PER_KG, mix_cp, mix_h, mix_r, mix_u, temperature_from_h
 from sim_core.records import BlockWindow, CylinderOutput
 
@@ -25,7 +26,7 @@ def random_flows(rng, K, scale=4e-5):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("K", [1, 7, 90])
+@pytest.mark.parametrize("K", [1, 7, 40, 90])
 def test_mass_and_energy_balances_close_exactly(K):
     """Two engine cycles of random flows: the manifolds' mass, species and energy change by what came in and
     went out, exactly, the flow prediction's corrections included (its predictions of random flows are
@@ -48,13 +49,15 @@ def test_mass_and_energy_balances_close_exactly(K):
         s_ex += dme.sum(axis=0)
         h_in += hi.sum()
         h_ex += he.sum()
-    # with the flow prediction the manifolds also took the last block's prediction ahead (flow_predictor)
-    assert ap.predictor is not None and ap.predictor.ahead is not None
-    ahead_in_m, ahead_in_h, ahead_ex_m, ahead_ex_h = split(ap.predictor.ahead)
-    s_in += ahead_in_m.sum(axis=0)
-    h_in += ahead_in_h.sum()
-    s_ex += ahead_ex_m.sum(axis=0)
-    h_ex += ahead_ex_h.sum()
+    # with the flow prediction the manifolds also took the last block's prediction ahead (flow_predictor);
+    # blocks longer than MAX_PREDICTED_BLOCK_DEG are not predicted and take their flows one block late
+    assert ap.predictor is not None and (ap.predictor.ahead is not None) == (K <= MAX_PREDICTED_BLOCK_DEG)
+    if ap.predictor.ahead is not None:
+        ahead_in_m, ahead_in_h, ahead_ex_m, ahead_ex_h = split(ap.predictor.ahead)
+        s_in += ahead_in_m.sum(axis=0)
+        h_in += ahead_in_h.sum()
+        s_ex += ahead_ex_m.sum(axis=0)
+        h_ex += ahead_ex_h.sum()
     mi, me = ap.manifold_masses()
     c = ap.counters
     assert out.air_in_kg[-1] == c["air_in_kg"] and out.exhaust_out_kg[-1] == c["exhaust_out_kg"]

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from component_params import section
 
+from sim_core.cycle_predictor import MAX_PREDICTED_BLOCK_DEG
 from sim_core.drivetrain.dyno import Dyno, DynoParams, LeverRamp, StallError
 from sim_core.records import BlockWindow
 
@@ -246,7 +247,7 @@ def _fed_periodic(d, K: int, cycles: int):
             cat([f[0] for f in fed]), cat([f[1] for f in fed]))
 
 
-@pytest.mark.parametrize("K", [1, 10, 60])
+@pytest.mark.parametrize("K", [1, 10, MAX_PREDICTED_BLOCK_DEG])
 def test_the_torque_prediction_applies_each_torque_at_its_own_degree_and_exactly_once(K):
     """With torque_prediction the shaft takes block k's torques predicted from one engine cycle earlier, plus the
     previous block's prediction error (sim_core.cycle_predictor): a periodic torque then acts at its own
@@ -266,3 +267,13 @@ def test_the_torque_prediction_applies_each_torque_at_its_own_degree_and_exactly
     te0, _, fed_te0, _ = _fed_periodic(d0, K, 3)
     np.testing.assert_array_equal(te0, fed_te0)
     assert np.max(np.abs(te0[own:] - want)) > 1.0
+
+
+def test_blocks_longer_than_the_predicted_limit_take_the_torques_one_block_late():
+    """K = 60 > MAX_PREDICTED_BLOCK_DEG: with torque_prediction on, the shaft still applies each block's fed
+    torques unpredicted (sim_core.cycle_predictor.predicted), as the air path does its flows."""
+    d = Dyno(dataclasses.replace(DP, torque_prediction=True), 1200 * RPM, lever=0.3)
+    te, tf, fed_te, fed_tf = _fed_periodic(d, 60, 3)
+    np.testing.assert_array_equal(te, fed_te)
+    np.testing.assert_array_equal(tf, fed_tf)
+    assert d.predictor.ahead is None
