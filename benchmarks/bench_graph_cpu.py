@@ -32,8 +32,11 @@ TICK_S = 1.0 / os.sysconf("SC_CLK_TCK")
 PHYSICS_KINDS = ("dyno", "fuel_pump", "turbocharger", "cylinder")
 
 
-def node_threads() -> dict[tuple[str, str], float]:
-    """(node name, thread kind) -> CPU seconds so far, for every bench node process."""
+def node_threads(tag: str, kinds=PHYSICS_KINDS) -> dict[tuple[str, str], float]:
+    """(node name, thread kind) -> CPU seconds so far, for every ``python -m bench_nodes KIND`` process of
+    ``kinds`` (None: every kind) whose command line mentions ``tag`` (the path of its run's snapshot or bag, so
+    that another bench on the host is not counted). Thread kinds: main (the Python main thread), dds (Fast DDS
+    threads dds.*), other."""
     out: dict[tuple[str, str], float] = defaultdict(float)
     for stat in glob.glob("/proc/[0-9]*/task/*/stat"):
         pid_dir = stat.split("/task/")[0]
@@ -42,14 +45,41 @@ def node_threads() -> dict[tuple[str, str], float]:
             text = open(stat).read()
         except OSError:
             continue
-        node = next((a.split(":=", 1)[1] for a in cmd if a.startswith("__node:=")), None)
-        if node is None or "bench_nodes" not in cmd or cmd[cmd.index("bench_nodes") + 1] not in PHYSICS_KINDS:
+        if "bench_nodes" not in cmd or cmd.index("bench_nodes") + 1 >= len(cmd) or not any(tag in a for a in cmd):
             continue
+        kind = cmd[cmd.index("bench_nodes") + 1]
+        if kinds is not None and kind not in kinds:
+            continue
+        node = next((a.split(":=", 1)[1] for a in cmd if a.startswith("__node:=")), kind)
         name = text[text.index("(") + 1:text.rindex(")")]
         fields = text[text.rindex(")") + 2:].split()
-        kind = "dds" if name.startswith("dds.") else ("main" if stat.split("/")[2] == stat.split("/")[4] else "other")
-        out[(node, kind)] += (int(fields[11]) + int(fields[12])) * TICK_S
+        thread = "dds" if name.startswith("dds.") else ("main" if stat.split("/")[2] == stat.split("/")[4] else "other")
+        out[(node, thread)] += (int(fields[11]) + int(fields[12])) * TICK_S
     return out
+
+
+def per_block_ms(before: dict, after: dict, blocks: float) -> dict[tuple[str, str], float]:
+    """CPU milliseconds per block of each (node, thread kind) between two ``node_threads`` samples."""
+    return {k: (after[k] - before.get(k, 0.0)) / blocks * 1e3 for k in after}
+
+
+def cpu_table(per_block: dict, block_deg: int, speed_rpm: float = 1180.0) -> list[str]:
+    """Lines of the per-node table (main thread, DDS threads, other) with totals and the RTF the CPU alone
+    allows on this machine's cores."""
+    block_s = block_deg / (speed_rpm * 6.0)
+    lines, total = [], defaultdict(float)
+    for node in sorted({n for n, _ in per_block}):
+        parts = {kind: per_block.get((node, kind), 0.0) for kind in ("main", "dds", "other")}
+        for kind, v in parts.items():
+            total[kind] += v
+        lines.append(f"  {node:14s} main thread {parts['main']:5.2f}   DDS threads {parts['dds']:5.2f}   "
+                     f"other {parts['other']:5.2f}")
+    cpu = sum(total.values())
+    lines.append(f"  {'total':14s} main thread {total['main']:5.2f}   DDS threads {total['dds']:5.2f}   "
+                 f"other {total['other']:5.2f}   = {cpu:.2f} ms per block")
+    lines.append(f"  on {os.cpu_count()} cores the CPU alone caps the graph at RTF "
+                 f"{os.cpu_count() * block_s * 1e3 / cpu:.2f} (block = {block_s * 1e3:.2f} ms of sim time)")
+    return lines
 
 
 def main() -> None:
@@ -69,9 +99,9 @@ def main() -> None:
 
     def sample() -> None:
         time.sleep(5.0)                      # start-up, JIT warm-up and the start barrier
-        samples["t0"], samples["a"] = time.monotonic(), node_threads()
+        samples["t0"], samples["a"] = time.monotonic(), node_threads(tmp)
         time.sleep(args.window)
-        samples["t1"], samples["b"] = time.monotonic(), node_threads()
+        samples["t1"], samples["b"] = time.monotonic(), node_threads(tmp)
 
     with tempfile.TemporaryDirectory() as tmp:
         snap = snapshot.save(snapshot.take(plant), Path(tmp) / "snapshot.pkl")
@@ -84,23 +114,10 @@ def main() -> None:
     m = re.search(r"lockstep: dyno (\d+) blocks in ([0-9.]+) s", run.stderr["dyno"])
     rate = int(m.group(1)) / float(m.group(2))   # blocks per wall second (mean over the run)
     wall = samples["t1"] - samples["t0"]
-    per_block = {k: (samples["b"][k] - samples["a"].get(k, 0.0)) / (wall * rate) * 1e3 for k in samples["b"]}
-    block_s = args.block_deg / (1180.0 * 6.0)
-    print(f"K = {args.block_deg}: {rate:.0f} blocks per wall second (real time needs {1 / block_s:.0f}); "
-          f"CPU ms per block:")
-    nodes = sorted({n for n, _ in per_block})
-    total = defaultdict(float)
-    for node in nodes:
-        parts = {kind: per_block.get((node, kind), 0.0) for kind in ("main", "dds", "other")}
-        for kind, v in parts.items():
-            total[kind] += v
-        print(f"  {node:14s} main thread {parts['main']:5.2f}   DDS threads {parts['dds']:5.2f}   "
-              f"other {parts['other']:5.2f}")
-    cpu = sum(total.values())
-    print(f"  {'total':14s} main thread {total['main']:5.2f}   DDS threads {total['dds']:5.2f}   "
-          f"other {total['other']:5.2f}   = {cpu:.2f} ms per block")
-    print(f"  on {os.cpu_count()} cores the CPU alone caps the graph at RTF "
-          f"{os.cpu_count() * block_s * 1e3 / cpu:.2f} (block = {block_s * 1e3:.2f} ms of sim time)")
+    per_block = per_block_ms(samples["a"], samples["b"], wall * rate)
+    print(f"K = {args.block_deg}: {rate:.0f} blocks per wall second (real time needs "
+          f"{1180.0 * 6.0 / args.block_deg:.0f}); CPU ms per block:")
+    print("\n".join(cpu_table(per_block, args.block_deg)))
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections import defaultdict
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -51,6 +52,51 @@ def measure(block_deg: int, cycles: int, warm: int = 2, repeats: int = 1, model:
     """(wall ms per engine cycle, x real time) of one fuel model: the row of ``make bench`` (run_all.py)."""
     wall, _cpu = measure_models(block_deg, cycles, warm, repeats, (model,))
     return wall[model], CYCLE_MS / wall[model]
+
+
+def breakdown(block_deg: int, cycles: int, warm: int = 2) -> dict[str, float]:
+    """Where the in-process plant's time goes: wall ms per engine cycle of the cylinder kernel, the cylinders'
+    Python around it, the pump, the dyno and the air path (timers around sim_core.run.schedule's calls and the
+    kernel), and the plant's own bookkeeping (the rest: block records, cycle summaries). The timers add a few
+    microseconds per call, so the total is slightly above ``measure``'s."""
+    from sim_core.cylinder import kernel
+    from sim_core.run import schedule
+
+    plant = _plant(block_deg, "map")
+    plant.run_cycles(warm)
+    spent: dict[str, float] = defaultdict(float)
+    patched = []
+
+    def timed(module, name: str, label: str) -> None:
+        f = getattr(module, name)
+
+        def wrapper(*a, **kw):
+            t0 = time.perf_counter()
+            try:
+                return f(*a, **kw)
+            finally:
+                spent[label] += time.perf_counter() - t0
+        patched.append((module, name, f))
+        setattr(module, name, wrapper)
+
+    for module, name, label in ((kernel, "run_block", "kernel"), (schedule, "step_cylinder", "cylinders"),
+                                (schedule, "step_pump", "fuel pump + governor"), (schedule, "step_dyno", "dyno"),
+                                (schedule, "step_airpath", "air path")):
+        timed(module, name, label)
+    try:
+        t0 = time.perf_counter()
+        plant.run_cycles(cycles)
+        total = time.perf_counter() - t0
+    finally:
+        for module, name, f in reversed(patched):
+            setattr(module, name, f)
+    ms = {k: v / cycles * 1e3 for k, v in spent.items()}
+    out = {"cylinder kernel (6 calls a block)": ms["kernel"], "cylinders, Python around the kernel":
+           ms["cylinders"] - ms["kernel"]}
+    out.update({k: ms[k] for k in ("fuel pump + governor", "dyno", "air path")})
+    out["plant bookkeeping (records, cycle summaries)"] = total / cycles * 1e3 - sum(
+        ms[k] for k in ("cylinders", "fuel pump + governor", "dyno", "air path"))
+    return out
 
 
 def main() -> None:

@@ -28,8 +28,9 @@ def _count(bag: Path) -> tuple[dict[str, int], float]:
 
 
 def measure(bag: Path, tmp: Path) -> dict:
-    """{sim_s, wall_s, x_real_time, sent, lost} of one replay at --rate 0 into ``bench record``: ``lost`` sums,
-    over the bag's topics (but /clock, which the player makes anew), what the recorder got fewer than the bag."""
+    """{sim_s, wall_s, x_real_time, sent, lost, recorder_cpu_s} of one replay at --rate 0 into ``bench record``:
+    ``lost`` sums, over the bag's topics (but /clock, which the player makes anew), what the recorder got fewer
+    than the bag; ``recorder_cpu_s`` is the recorder's process CPU time from its summary line."""
     out = tmp / "replayed"
     rec = subprocess.Popen([sys.executable, "-m", "bench", "record", "--out", str(out)], cwd=ROOT,
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -39,7 +40,8 @@ def measure(bag: Path, tmp: Path) -> dict:
                                "--wait-for-subscribers", "60"], cwd=ROOT, capture_output=True, text=True)
     finally:
         rec.send_signal(signal.SIGINT)
-        rec.communicate(timeout=300)
+        rec_out, rec_err = rec.communicate(timeout=300)
+    cpu = re.search(r"recorder: .*process CPU ([0-9.]+) s", rec_out + rec_err)
     m = re.search(r"player: (\d+) messages on \d+ topics in ([0-9.]+) s", play.stderr + play.stdout)
     if play.returncode != 0 or m is None:
         raise RuntimeError(f"replay failed: {play.stderr[-500:]}")
@@ -47,7 +49,8 @@ def measure(bag: Path, tmp: Path) -> dict:
     original, sim_s = _count(bag)
     recorded, _ = _count(out)
     lost = sum(max(n - recorded.get(t, 0), 0) for t, n in original.items() if t != "/clock")
-    return {"sim_s": sim_s, "wall_s": wall, "x_real_time": sim_s / wall, "sent": sent, "lost": lost}
+    return {"sim_s": sim_s, "wall_s": wall, "x_real_time": sim_s / wall, "sent": sent, "lost": lost,
+            "recorder_cpu_s": float(cpu.group(1)) if cpu else float("nan")}
 
 
 def main() -> None:
