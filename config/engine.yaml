@@ -70,7 +70,10 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   gallery_pressure_pa: 2.0e+5 # assumed feed pressure
   # helix: calibrated (scripts/calibrate_fuel_line.py, stand-alone line against 60 bar) to the delivery map at the
   # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm, then z0 moved so the engine full-load fuel matches the map
-  zero_delivery_rack_mm: 4.59   # fit 4.4596 + 0.13: the engine line delivers 1.2-1.9 % more than stand-alone
+  # (scripts/fuel_line_steady.py; 2026-12-25: 189.95 / 188.87 mg against the map's 189.05 / 189.90 mg)
+  zero_delivery_rack_mm: 4.0    # in the engine the line delivers ~7 % less than stand-alone against 60 bar (the
+  # prechamber rises from 18 to 117 bar over an injection since issue 11's engine; docs/validation.md); it was
+  # 4.59 (the stand-alone fit + 0.13) on the engine before, which left Table 1 missed with moc (1424.5 N m)
   effective_stroke_per_rack_mm: 0.20805
   chamber_dead_volume_m3: 1.2e-6  # assumed
   # delivery valve with retraction collar, ASSUMED (6 mm guide, 1.2 mm lift, 0.3 mm retraction stroke = 8.5 mm3)

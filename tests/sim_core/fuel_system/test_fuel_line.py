@@ -154,12 +154,22 @@ def test_delivery_valve_retraction_lowers_the_residual_pressure_by_its_volume_sh
     assert drop == pytest.approx(expected, rel=0.03)
 
 
-def test_delivery_matches_the_map_at_the_full_load_stop_where_it_was_fitted():
+def test_the_stand_alone_line_brackets_the_maps_full_load_fuel_between_the_engines_back_pressures():
+    """The helix's zero is fitted in the engine (test_plant_moc: the full-load fuel is the map's at 1250 and
+    1500 rpm), where the prechamber pressure rises from ~18 to ~117 bar over an injection at full load
+    (injection-weighted mean 56.5 bar at 1250 rpm, 2026-12-25). Stand-alone, against a constant back pressure,
+    the line's delivery at the full-load stop falls as the back pressure rises, and the map's fuel lies
+    between what it delivers against 60 and against 120 bar. (Until 2026-12-25 this test asked the
+    stand-alone line at 60 bar for the map's fuel within 3 %: the first step of the calibration, whose zero
+    the engine has since moved by -0.46 mm, docs/validation.md.)"""
     pump = FuelPump(section("fuel_pump", FuelPumpParams), section("governor", GovernorParams))
     for rpm in (1250.0, 1500.0):
-        line = FuelLine(LINE)
-        for _ in range(4):
-            inj = line.cycle(12.0, rpm, 6.0e6)
-        m_map = pump.delivery_kg(12.0, rpm)
-        assert inj.mass_kg == pytest.approx(m_map, rel=0.03), rpm
-        assert inj.start_deg >= 150.0 and inj.duration_deg > 10.0
+        masses = []
+        for pb in (6.0e6, 9.0e6, 12.0e6):
+            line = FuelLine(LINE)
+            for _ in range(4):
+                inj = line.cycle(12.0, rpm, pb)
+            assert inj.start_deg >= 150.0 and inj.duration_deg > 10.0
+            masses.append(inj.mass_kg)
+        assert masses[0] > masses[1] > masses[2], (rpm, masses)
+        assert masses[2] < pump.delivery_kg(12.0, rpm) < masses[0], rpm

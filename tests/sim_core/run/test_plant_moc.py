@@ -9,7 +9,7 @@ from sim_core.config import CONFIG_DIR
 from sim_core.fuel_system import fuel_line as fl
 from sim_core.run.plant import RPM_PER_RAD_S
 from sim_core.run.scenario_config import load_scenario
-from sim_core.run.scenarios import build_plant
+from sim_core.run.scenarios import build_plant, run_scenario
 
 STEADY = CONFIG_DIR / "scenarios" / "steady.yaml"
 
@@ -51,3 +51,28 @@ def test_moc_run_is_bit_identical_when_repeated(moc_run):
     plant2, injected2 = _run()
     assert np.array_equal(injected, injected2)
     assert [c["torque_nm"] for c in plant.cycles] == [c["torque_nm"] for c in plant2.cycles]
+
+
+@pytest.fixture(scope="module")
+def moc_full_load():
+    return {rpm: run_scenario(load_scenario(STEADY, [f"speed_rpm={rpm}", "load_pct=100", "fuel_pump.model=moc"]))
+            for rpm in (1250, 1500)}
+
+
+@pytest.mark.calibration
+def test_table1_and_the_maps_full_load_fuel_with_the_injection_line(moc_full_load):
+    """Issue 16: with the line, Table 1 stays met (1520 +- 45 N m at 1250 rpm, 236 +- 7 kW at 1500 rpm) and the
+    full-load fuel per stroke matches the delivery map's within 3 % where the map was fitted. Calibration:
+    fuel_line.zero_delivery_rack_mm was moved to the map's full-load fuel at these two speeds (docs/validation.md:
+    189.95 / 188.87 mg against the map's 189.05 / 189.90 mg; 1511.0 N m, 239.8 kW). Nothing checked it before:
+    from the merge of issue 11's engine on, the line delivered 180 mg (1423 N m) while the docs said met."""
+    r1250, r1500 = moc_full_load[1250], moc_full_load[1500]
+    assert r1250.converged and r1500.converged
+    assert r1250.last["torque_nm"] == pytest.approx(1520, abs=45)
+    assert r1500.last["power_kw"] == pytest.approx(236, abs=7)
+    pump = build_plant(r1250.loaded.engine, r1250.loaded.scenario).c.pump
+    stop = r1250.loaded.engine.governor.full_load_stop_mm
+    for rpm, r in moc_full_load.items():
+        assert r.last["fuel_mg_per_cyl"] == pytest.approx(pump.delivery_kg(stop, rpm) * 1e6, rel=0.03)
+    assert r1250.last["torque_nm"] == pytest.approx(1511.0, abs=1.0)
+    assert r1500.last["power_kw"] == pytest.approx(239.8, abs=0.2)
