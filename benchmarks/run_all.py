@@ -9,7 +9,8 @@ profiles), its replay at --rate 0 into a recorder (bench_replay), and the demo g
 reaches RTF 1, with that K's agreement with K = 1 over the in-process load ramp (bench_block_size). Each row
 names its target and whether this run met it. After the table, what the floors are made of: the plant's time
 per component (bench_plant.breakdown), the demo graph's CPU per node and thread and block
-(bench_graph_cpu), the bag's lock-step share (bench_bag_size). Prints figures; asserts nothing.
+(bench_graph_cpu), the bag's lock-step share (bench_bag_size), the replay's time per message. Prints figures;
+asserts nothing.
 """
 from __future__ import annotations
 
