@@ -21,10 +21,10 @@ CYCLE_DEG = 720
 
 
 # The prediction's correction lags one block, so it helps only while a block is short against the cycle. At
-# 1500 rpm, speed held, cycles 4-5 against K = 1 (docs/components.md, "Block coupling"): K = 20 with it air
-# flow 0.4 %, without 5.4 %; K = 40 0.5 % / 7.7 %; K = 60 pmax +1.5 % / -1.4 %, air -7.6 % / -4.9 %; from
-# K = 180 on it diverges (K = 720: NaN manifold pressures in the sixth block). Longer blocks take their
-# partners' increments one block late, unpredicted.
+# 1500 rpm, speed held, the sixth cycle against K = 1 (docs/components.md, "Block coupling"): K = 20 with it air
+# flow 0.4 %, without 5.4 %; K = 40 0.5 % / 7.7 %; K = 60 pmax +1.5 % / -1.4 %, air -7.6 % / -4.9 %; K = 180
+# pmax +21 % / +1.4 %; at K = 360 and 720 it diverges (K = 720: NaN manifold pressures in the sixth block).
+# Longer blocks take their partners' increments one block late, unpredicted.
 MAX_PREDICTED_BLOCK_DEG = 40
 
 
