@@ -20,6 +20,16 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 
+# the dyno's closing line (bench_nodes.run): its blocks and the wall time of its block exchange
+LOCKSTEP_LINE = re.compile(r"lockstep: dyno (\d+) blocks in ([0-9.]+) s")
+
+
+def dyno_lockstep(log: str) -> tuple[int, float] | None:
+    """(blocks, wall seconds) from the dyno's lock-step line in ``log``; None if the log has none."""
+    m = LOCKSTEP_LINE.search(log)
+    return (int(m.group(1)), float(m.group(2))) if m else None
+
+
 def plant_at(speed_rpm: float, load_pct: float, block_deg: int):
     from sim_core.run.scenario_config import load_scenario
     from sim_core.run.scenarios import build_plant
@@ -54,7 +64,7 @@ def graph_wall(plant, cycles: int, record: bool, tmp: Path, single: bool = False
     if not run.ok:
         raise RuntimeError({n: run.stderr[n][-500:] for n, rc in run.returncodes.items() if rc})
     log = run.stderr["physics" if single else "dyno"]
-    wall = float(re.search(r"lockstep: dyno \d+ blocks in ([0-9.]+) s", log).group(1))
+    _, wall = dyno_lockstep(log)
     # simulated duration of the run: the in-process reference gives it exactly (same schedule)
     ref = copy.deepcopy(plant)
     t0 = float(ref.prev.shaft.time_s[-1])

@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import glob
 import os
-import re
 import sys
 import tempfile
 import threading
@@ -111,8 +110,8 @@ def main() -> None:
         sampler.join()
     if not run.ok or "b" not in samples:
         raise SystemExit("the graph run failed or ended before the sampling window")
-    m = re.search(r"lockstep: dyno (\d+) blocks in ([0-9.]+) s", run.stderr["dyno"])
-    rate = int(m.group(1)) / float(m.group(2))   # blocks per wall second (mean over the run)
+    blocks, wall_s = bench_graph.dyno_lockstep(run.stderr["dyno"])
+    rate = blocks / wall_s   # blocks per wall second (mean over the run)
     wall = samples["t1"] - samples["t0"]
     per_block = per_block_ms(samples["a"], samples["b"], wall * rate)
     print(f"K = {args.block_deg}: {rate:.0f} blocks per wall second (real time needs "

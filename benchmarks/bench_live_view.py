@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import copy
-import re
 import socket
 import statistics
 import sys
@@ -39,6 +38,7 @@ def _free_port() -> int:
 def run_once(plant, cycles: int, live: str, tmp: Path, client_kind: str = "counter") -> tuple[float, int]:
     """One graph run of the physics and the recorder; ``live``: "" (no live view), "recorder", "node" or
     "node-raw" (see the module doc)."""
+    from bench_graph import dyno_lockstep
     from foxglove_client import FoxgloveClient, FrameCounter
 
     from bench_bringup import graph, launcher
@@ -60,7 +60,7 @@ def run_once(plant, cycles: int, live: str, tmp: Path, client_kind: str = "count
     run = launcher.launch_graph(nodes, snap, n_blocks, recording=recording, log_dir=run_dir)
     if not run.ok:
         raise RuntimeError({n: run.stderr[n][-500:] for n, rc in run.returncodes.items() if rc})
-    wall = float(re.search(r"lockstep: dyno \d+ blocks in ([0-9.]+) s", run.stderr["dyno"]).group(1))
+    _, wall = dyno_lockstep(run.stderr["dyno"])
     ref = copy.deepcopy(plant)
     t0 = float(ref.prev.shaft.time_s[-1])
     ref.run_blocks(n_blocks)

@@ -27,6 +27,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
+TARGET_K = 10   # the block size of issue 12's graph targets
+
 
 def plant_rows(cycles: int, floors: list[str]) -> list[tuple]:
     import bench_plant
@@ -49,18 +51,18 @@ def analyser_rows(cycles: int) -> list[tuple]:
     real-time graph it must be at least real time itself."""
     import bench_analyser
 
-    ms = sum(bench_analyser.measure(10, cycles).values())
+    ms = sum(bench_analyser.measure(TARGET_K, cycles).values())
     ratio = 120.0 / bench_analyser.SPEED_RPM * 1e3 / (ms * 72)
-    return [(f"analyser work, 1180 rpm, K = 10: x real time ({ms:.2f} ms/block)", ratio, ">= 1", ratio >= 1.0)]
+    return [(f"analyser work, 1180 rpm, K = {TARGET_K}: x real time ({ms:.2f} ms/block)", ratio, ">= 1", ratio >= 1.0)]
 
 
 def graph_rows(cycles: int, tmp: Path) -> list[tuple]:
     import bench_graph
 
-    plant = bench_graph.plant_at(1180.0, 75.0, 10)
+    plant = bench_graph.plant_at(1180.0, 75.0, TARGET_K)
     wall, sim, _ = bench_graph.graph_wall(plant, cycles, True, tmp)
     rtf = sim / wall
-    return [("physics graph, 9 processes + recorder, K = 10: RTF", rtf, ">= 1", rtf >= 1.0)]
+    return [(f"physics graph, 9 processes + recorder, K = {TARGET_K}: RTF", rtf, ">= 1", rtf >= 1.0)]
 
 
 LOCK_STEP_TOPICS = re.compile(r"^/(cylinder_\d|airpath|brake|shaft|fuel_pump)/state$")
@@ -69,11 +71,12 @@ LOCK_STEP_TOPICS = re.compile(r"^/(cylinder_\d|airpath|brake|shaft|fuel_pump)/st
 CYCLE_LINE = re.compile(r"graph cycle\s+(\d+)\s+\S+\s+speed\s+([0-9.]+) rpm")
 
 
-def _bench_up(cycles: int, bag: Path, profile: str, block_deg: int = 10, sample_cpu: bool = False) -> dict:
+def _bench_up(cycles: int, bag: Path, profile: str, block_deg: int = TARGET_K, sample_cpu: bool = False) -> dict:
     """`bench up` of the load ramp into ``bag`` with a recording profile at block size ``block_deg``: {code,
     tail (of stderr), lockstep (blocks, wall s) from the dyno's log or None, lines}: per console line of a graph
     cycle (cycle, arrival time [s, monotonic], speed [rpm], every node's CPU per thread then
     (bench_graph_cpu.node_threads) if ``sample_cpu`` else None)."""
+    from bench_graph import dyno_lockstep
     from bench_graph_cpu import node_threads
 
     cmd = [sys.executable, "-m", "bench", "up", str(ROOT / "config/scenarios/load_ramp.yaml"), "--cycles",
@@ -89,9 +92,8 @@ def _bench_up(cycles: int, bag: Path, profile: str, block_deg: int = 10, sample_
                               node_threads(str(bag), kinds=None) if sample_cpu else None))
         proc.wait()
     log = bag.with_name(bag.name + "_run") / "dyno.log"
-    m = re.search(r"lockstep: dyno (\d+) blocks in ([0-9.]+) s", log.read_text()) if log.exists() else None
     return {"code": proc.returncode, "tail": "".join(tail)[-300:], "lines": lines,
-            "lockstep": (int(m.group(1)), float(m.group(2))) if m else None}
+            "lockstep": dyno_lockstep(log.read_text()) if log.exists() else None}
 
 
 def _running_rtf(lines: list) -> float:
@@ -138,8 +140,8 @@ def demo_rows(cycles: int, tmp: Path, floors: list[str]) -> list[tuple]:
     import bench_bag_size
     import bench_replay
 
-    floors.append("demo graph, K = 10: CPU ms per block per node and thread (bench_graph_cpu)")
-    floors += _cpu_floor(run["lines"], 10)
+    floors.append(f"demo graph, K = {TARGET_K}: CPU ms per block per node and thread (bench_graph_cpu)")
+    floors += _cpu_floor(run["lines"], TARGET_K)
     sizes = bench_bag_size.measure(bag)["topics"]
     lock_step = sum(t["zstd_mb_per_s"] for name, t in sizes.items() if LOCK_STEP_TOPICS.match(name))
     floors.append(f"demo bag, full profile: the float64 lock-step states alone {lock_step:.2f} MB per simulated "
@@ -152,7 +154,7 @@ def demo_rows(cycles: int, tmp: Path, floors: list[str]) -> list[tuple]:
                   f"({r['sent'] / r['sim_s']:.0f} per simulated second); the player took {per_msg_us['player']:.0f} "
                   f"µs of wall time a message, where 10x real time allows {per_msg_us['allowed']:.0f}; the "
                   f"recorder's process CPU {per_msg_us['recorder']:.0f} µs a message")
-    rows = [(f"demo graph, 12 nodes, K = 10: RTF after cycle 1 (whole run {sim_s / wall:.2f})", rtf, ">= 1",
+    rows = [(f"demo graph, 12 nodes, K = {TARGET_K}: RTF after cycle 1 (whole run {sim_s / wall:.2f})", rtf, ">= 1",
              rtf >= 1.0),
             ("demo bag, full profile: MB per simulated second", mb, "<= 12", mb <= 12.0)]
     lag = re.search(r"lag max (\d+) blocks", (bag.with_name(bag.name + "_run") / "recorder.log").read_text())
