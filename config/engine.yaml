@@ -69,12 +69,12 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   port_cd: 0.7                # assumed
   gallery_pressure_pa: 2.0e+5 # assumed feed pressure
   # helix: calibrated (scripts/calibrate_fuel_line.py, stand-alone line against 60 bar) to the delivery map at the
-  # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm, then z0 moved so the engine full-load fuel matches the map
-  # (scripts/fuel_line_steady.py; 2026-12-25: 189.95 / 188.87 mg against the map's 189.05 / 189.90 mg)
-  zero_delivery_rack_mm: 4.0    # in the engine the line delivers ~7 % less than stand-alone against 60 bar (the
-  # prechamber rises from 18 to 117 bar over an injection since issue 11's engine; docs/validation.md); it was
-  # 4.59 (the stand-alone fit + 0.13) on the engine before, which left Table 1 missed with moc (1424.5 N m)
-  effective_stroke_per_rack_mm: 0.20805
+  # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm (slope 0.20648, zero 3.735), then z0 moved so the engine's
+  # full-load fuel matches the map (scripts/fuel_line_steady.py, 2026-12-25 after the line's numerics were mended:
+  # 190.96 / 188.60 mg against the map's 189.05 / 189.90 mg; 1520.2 N m, 239.4 kW)
+  zero_delivery_rack_mm: 3.465  # the engine's line delivers ~3 % less than stand-alone against 60 bar (its
+  # prechamber rises from 18 to 117 bar over an injection); 4.59 before issue 11's engine, 4.0 with the old numerics
+  effective_stroke_per_rack_mm: 0.20648
   chamber_dead_volume_m3: 1.2e-6  # assumed
   # delivery valve with retraction collar, ASSUMED (6 mm guide, 1.2 mm lift, 0.3 mm retraction stroke = 8.5 mm3)
   valve_guide_diameter_m: 0.006
@@ -110,6 +110,8 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   window_start_deg: 135.0     # line integrated over phi 135-250 deg (+ up to 60 while the needle is open)
   window_end_deg: 250.0
   initial_pressure_pa: 4.0e+6 # line at rest at the start (the map's residual pressure)
+  settle_between_injections: true  # the sealed line at one pressure when the window closes: its waves damp in
+  # ~10 ms (Stokes layer of a 2 mm bore at ~600 Hz), the frozen rest of the cycle lasts >= 40 ms (docs/plant.md)
 
 governor:                     # sim_core.fuel_system.governor.GovernorParams  (paper Eq. 6; z mm, t s, w engine rad/s)
   # calibrated to design targets (no transient data here): natural frequency sqrt(-c2 - c4 w^2) = 30 rad/s

@@ -13,20 +13,27 @@ mass to round-off: m_pc + m_dc + Σ m_cells + m_ch + m_sac + (spilled to the gal
 Time step: the pipe's Courant condition Δt ≤ C Δx / a_max (a_max the sound speed at ``max_pressure_pa``),
 an integer number of equal steps per crank degree at the current speed.  One step: pressures of all
 volumes; port flow (pump chamber ↔ gallery) and delivery-valve flow (pump chamber → delivery chamber),
-each linearised-implicit (``fuel_properties.implicit_flux``); the pipe step between the delivery chamber
-and the nozzle chamber; seat + hole flow into the prechamber at its current pressure p_b; then the valve
-and needle motions.
+each backward-Euler (``fuel_properties.reservoir_orifice_flow``, ``implicit_orifice_flow``); the pipe step
+between the delivery chamber and the nozzle chamber; seat + hole flow into the prechamber at its current
+pressure p_b; then the valve's motion (from the chambers' pressures after the flows) and the needle's.
 
 Activity window: the line is integrated from ``window_start_deg`` to ``window_end_deg`` (cylinder angle,
 covering port closure … needle closing; extended while the needle is still open, at most
-``WINDOW_EXTENSION_DEG``), and held (frozen) over the rest of the cycle: the pipe state at the window's end
-— residual pressure and waves — is carried into the next cycle.  At the window start the pump chamber is
-refilled to the gallery pressure at its current volume (its port is open for the whole frozen part; the
-refill is booked as gallery flow).
+``WINDOW_EXTENSION_DEG``), and held (frozen) over the rest of the cycle.  When the window closes, the
+delivery valve and the needle are seated and the line between them is sealed; with
+``settle_between_injections`` it is set to one density holding its mass, at rest (``_settle_line``): its
+waves would damp in ~10 ms (the Stokes layer of a 2 mm bore at the pipe's ~1 kHz; the quasi-steady friction
+of ``hp_pipe_moc`` alone would take ~80 ms), and the frozen rest of the cycle lasts ≥ 40 ms.  So the next
+injection starts from the residual pressure, which the mass carries from cycle to cycle, not from waves
+frozen mid-flight (which made the delivery depend on where the window ends and scatter from cycle to cycle,
+by up to 3 % at low racks).  At the window start the pump chamber is refilled to the gallery pressure
+at its current volume (its port is open for the whole frozen part; the refill is booked as gallery flow).
 
 Per window (one injection) the line records: injected mass, needle opening and closing angles, the mean
 nozzle pressure drop (time mean of p_ch − p_b while the needle is open: Hiroyasu's Δp) and the peak nozzle
-pressure (``LS_LAST_*``, read by the cylinder after the block).
+pressure (``LS_LAST_*``, read by the cylinder after the block).  Angles and mean Δp are the main
+injection's, up to the needle's first closing: a reflected wave that lifts the needle again later in the
+window (a secondary injection) adds its mass to the injection, not its time.
 """
 from __future__ import annotations
 
@@ -36,7 +43,8 @@ import numpy as np
 from numba import njit
 
 from sim_core.fuel_system.delivery_valve import valve_flow_area, valve_step
-from sim_core.fuel_system.fuel_properties import NFUEL, density, implicit_flux, orifice_flow, volume_state
+from sim_core.fuel_system.fuel_properties import (NFUEL, density, implicit_orifice_flow, reservoir_orifice_flow,
+                                                  volume_state)
 from sim_core.fuel_system.hp_pipe_moc import cell_pressures, courant_steps, pipe_step
 from sim_core.fuel_system.injector import needle_step, nozzle_flow
 from sim_core.fuel_system.pump_chamber import chamber_volume, effective_stroke, plunger_lift, port_area
@@ -49,14 +57,14 @@ WINDOW_EXTENSION_DEG = 60.0
  LP_AV, LP_DV, LP_MV, LP_FV, LP_KV, LP_CV, LP_YMAX, LP_YR, LP_CDV, LP_APASS, LP_VDC,
  LP_L, LP_D, LP_N, LP_COUR, LP_AMAX,
  LP_AG, LP_AS, LP_MN, LP_FN, LP_KN, LP_CN, LP_XMAX, LP_CDS, LP_DS, LP_CDAH, LP_VCH, LP_VSAC,
- LP_DPLIN, LP_W0, LP_W1, LP_RHOGAL, NLP_TAIL) = range(NFUEL, NFUEL + 44)
+ LP_DPLIN, LP_W0, LP_W1, LP_RHOGAL, LP_SETTLE, NLP_TAIL) = range(NFUEL, NFUEL + 45)
 NLP = NLP_TAIL
 
 # ---- state: lumped masses, valve and needle, bookkeeping, window records, then the pipe cells ----------
 (LS_MPC, LS_Y, LS_VY, LS_MDC, LS_MCH, LS_X, LS_VX, LS_MSAC, LS_SPILL, LS_INJ,
  LS_ACTIVE, LS_CM, LS_CSTART, LS_CEND, LS_CDPT, LS_COPEN, LS_CPEAK, LS_NWIN,
  LS_LAST_M, LS_LAST_START, LS_LAST_DUR, LS_LAST_DP, LS_LAST_PEAK, LS_LAST_RACK,
- LS_RACK, LS_CLOSED, LS_PB, LS_PHIW, LS_RHOG, LS_WTH, LS_LAST_WTH, NLS_HEAD) = range(32)
+ LS_RACK, LS_CLOSED, LS_PB, LS_PHIW, LS_RHOG, LS_WTH, LS_LAST_WTH, LS_MAIN_DONE, NLS_HEAD) = range(33)
 
 
 def state_size(n_cells: int) -> int:
@@ -101,15 +109,16 @@ def line_step(LP, ls, wk, h, dt, p_b, closed_right):
     p_ch, rho_ch, a2 = volume_state(F, ls[LS_MCH], v_ch)
     c_ch = a2 / v_ch
     cell_pressures(F, m, q, dx * area, p, u, b)
-    # port: pump chamber <-> gallery
+    # port: pump chamber <-> gallery, then the delivery valve from the chamber's pressure after the port
     s_eff = effective_stroke(ls[LS_RACK], LP[LP_Z0], LP[LP_DSDZ])
     cda = LP[LP_CDPORT] * port_area(h, LP[LP_HPC], s_eff, LP[LP_DPORT])
-    f_port, g = orifice_flow(cda, p_pc, LP[LP_PGAL], rho_pc, LP[LP_RHOGAL], LP[LP_DPLIN])
-    f_port = implicit_flux(f_port, g, dt, c_pc, 0.0)
+    f_port = reservoir_orifice_flow(F, cda, ls[LS_MPC], v_pc, LP[LP_PGAL], LP[LP_RHOGAL], LP[LP_DPLIN], dt)
+    if f_port != 0.0:
+        p_pc, rho_pc, a2 = volume_state(F, ls[LS_MPC] - dt * f_port, v_pc)
+        c_pc = a2 / v_pc
     # delivery valve: pump chamber -> delivery chamber
     cdv = valve_flow_area(y, LP[LP_YR], LP[LP_DV], LP[LP_CDV], LP[LP_APASS])
-    f_v, g = orifice_flow(cdv, p_pc, p_dc, rho_pc, rho_dc, LP[LP_DPLIN])
-    f_v = implicit_flux(f_v, g, dt, c_pc, c_dc)
+    f_v = implicit_orifice_flow(cdv, p_pc, p_dc, rho_pc, rho_dc, LP[LP_DPLIN], dt, c_pc, c_dc)
     # pipe between the delivery chamber and the nozzle chamber
     f_in, f_out = pipe_step(F, m, q, p, u, b, fm, fq, area, LP[LP_D], dx, dt, p_dc, c_dc, p_ch, c_ch,
                             closed_right)
@@ -123,14 +132,18 @@ def line_step(LP, ls, wk, h, dt, p_b, closed_right):
     ls[LS_MSAC] = m_sac
     ls[LS_SPILL] += dt * f_port
     ls[LS_INJ] += m_out
-    # valve and needle motion from the pressures at the start of the step
-    ls[LS_Y], ls[LS_VY] = valve_step(y, ls[LS_VY], p_pc, p_dc, dt, LP[LP_AV], LP[LP_MV], LP[LP_FV], LP[LP_KV],
-                                     LP[LP_CV], LP[LP_YMAX])
+    # valve motion from the two chambers' pressures after the step's flows (backward Euler: the pressure the
+    # plunger's displacement would reach before the port relieves it is not a force on the valve); the
+    # needle's from the pressures at the start of the step
+    p_pc_end = volume_state(F, ls[LS_MPC], v_pc)[0]
+    p_dc_end = volume_state(F, ls[LS_MDC], v_dc)[0]
+    ls[LS_Y], ls[LS_VY] = valve_step(y, ls[LS_VY], p_pc_end, p_dc_end, dt, LP[LP_AV], LP[LP_MV], LP[LP_FV],
+                                     LP[LP_KV], LP[LP_CV], LP[LP_YMAX])
     ls[LS_X], ls[LS_VX] = needle_step(x, ls[LS_VX], p_ch, p_sac, dt, LP[LP_AG], LP[LP_AS], LP[LP_MN], LP[LP_FN],
                                       LP[LP_KN], LP[LP_CN], LP[LP_XMAX])
     if p_ch > ls[LS_CPEAK]:
         ls[LS_CPEAK] = p_ch
-    if x > 0.0:
+    if x > 0.0 and ls[LS_MAIN_DONE] == 0.0:       # the main injection's mean Δp (not a later re-opening)
         ls[LS_CDPT] += dt * (p_ch - p_b)
         ls[LS_COPEN] += dt
     return m_out
@@ -151,11 +164,34 @@ def _open_window(LP, ls, phi):
     ls[LS_CDPT] = 0.0
     ls[LS_COPEN] = 0.0
     ls[LS_CPEAK] = 0.0
+    ls[LS_MAIN_DONE] = 0.0
     ls[LS_PHIW] = phi
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _close_window(ls):
+def _settle_line(LP, ls):
+    """The sealed line (delivery chamber, pipe cells, nozzle chamber) at one density holding its mass, at rest:
+    the state the frozen part of the cycle starts from (see the module docstring)."""
+    n = int(LP[LP_N])
+    v_cell = 0.25 * math.pi * LP[LP_D] ** 2 * LP[LP_L] / n
+    v_dc = LP[LP_VDC] - LP[LP_AV] * ls[LS_Y]
+    v_ch = LP[LP_VCH] + (LP[LP_AG] - LP[LP_AS]) * ls[LS_X]
+    mass = ls[LS_MDC] + ls[LS_MCH]
+    for i in range(n):
+        mass += ls[NLS_HEAD + i]
+    rho = mass / (v_dc + v_ch + n * v_cell)
+    ls[LS_MDC] = rho * v_dc
+    ls[LS_MCH] = rho * v_ch
+    for i in range(n):
+        ls[NLS_HEAD + i] = rho * v_cell
+        ls[NLS_HEAD + n + i] = 0.0
+    ls[LS_MDC] += mass - (ls[LS_MDC] + ls[LS_MCH] + n * rho * v_cell)   # round-off: the mass stays exact
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _close_window(LP, ls):
+    if LP[LP_SETTLE] > 0.0:
+        _settle_line(LP, ls)
     ls[LS_ACTIVE] = 0.0
     ls[LS_NWIN] += 1.0
     ls[LS_LAST_M] = ls[LS_CM]
@@ -183,7 +219,7 @@ def advance_degree(LP, ls, wk, phi_a, omega, p_b):
     elif ph >= w1 or ph < w0:
         quiet = ls[LS_X] <= 0.0
         if quiet or (ph - w1) % 720.0 >= WINDOW_EXTENSION_DEG:
-            _close_window(ls)
+            _close_window(LP, ls)
             return 0.0
     ls[LS_PB] = p_b
     n = int(LP[LP_N])
@@ -200,10 +236,12 @@ def advance_degree(LP, ls, wk, phi_a, omega, p_b):
         if mo > 0.0 and (open_before or ls[LS_X] > 0.0):     # needle off its seat (not the sac's dribble)
             if ls[LS_CSTART] < 0.0:
                 ls[LS_CSTART] = ph + j * hdeg
-            ls[LS_CEND] = phi1
+            if ls[LS_MAIN_DONE] == 0.0:
+                ls[LS_CEND] = phi1
         dm += mo
-        if was_open and ls[LS_X] <= 0.0 and ls[LS_CM] + dm > 0.0:
-            ls[LS_CLOSED] = 1.0
+        if was_open and ls[LS_X] <= 0.0 and ls[LS_CM] + dm > 0.0 and ls[LS_MAIN_DONE] == 0.0:
+            ls[LS_CLOSED] = 1.0       # the main injection ended (a re-opening later adds mass, not a record)
+            ls[LS_MAIN_DONE] = 1.0
         was_open = ls[LS_X] > 0.0
     ls[LS_CM] += dm
     return dm
@@ -220,5 +258,5 @@ from sim_core.fuel_system import injector as _inj  # noqa: E402
 from sim_core.fuel_system import pump_chamber as _pc  # noqa: E402
 from sim_core.numba_cache import guard as _guard  # noqa: E402
 
-_guard("fuel_line", [line_mass, line_step, _open_window, _close_window, advance_degree],
+_guard("fuel_line", [line_mass, line_step, _open_window, _settle_line, _close_window, advance_degree],
        [_dv, _fprop, _pipe, _inj, _pc])

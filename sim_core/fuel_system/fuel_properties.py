@@ -108,6 +108,56 @@ def orifice_flow(cda, p_a, p_b, rho_a, rho_b, dp_lin):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
+def implicit_orifice_flow(cda, p_a, p_b, rho_a, rho_b, dp_lin, dt, c_a, c_b):
+    """Backward-Euler mass flow [kg/s] a → b over dt through C_d·A between two liquid volumes of compliance
+    c = dp/dm = a²/V (0 for a reservoir): the flow of ``orifice_flow`` at the end-of-step pressure
+    difference Δp₁, which the flow itself sets, Δp₁ = Δp₀ − dt (c_a + c_b) ṁ(Δp₁).  With ṁ = k sqrt(Δp)
+    (k = C_d A sqrt(2ρ_up)) that is a quadratic in sqrt(Δp₁), solved in closed form; below ``dp_lin`` the law
+    is linear and so is the solution.  Unlike the tangent linearisation ``implicit_flux``, whose Δp₁ tends to
+    −Δp₀ once dt (c_a + c_b) dṁ/dΔp ≫ 1 (a sawtooth about the equilibrium, e.g. a pump chamber at its vapour
+    pressure while its wide-open port faces a 2 bar gallery), this keeps the sign of Δp₀ and tends to the
+    quasi-steady flow: the pump chamber and the port of a few mm² have a time constant of a few µs against
+    the pipe's Courant step of ≈ 20 µs."""
+    dp0 = p_a - p_b
+    if cda <= 0.0 or dp0 == 0.0:
+        return 0.0
+    rho = rho_a if dp0 > 0.0 else rho_b
+    k = cda * math.sqrt(2.0 * rho)
+    x = dt * (c_a + c_b)
+    if x <= 0.0:
+        f, _ = orifice_flow(cda, p_a, p_b, rho_a, rho_b, dp_lin)
+        return f
+    a0 = abs(dp0)
+    g_lin = k / math.sqrt(dp_lin)                 # the linear law's conductance, continuous at dp_lin
+    if a0 <= dp_lin * (1.0 + x * g_lin):          # the end-of-step Δp is in the linear part
+        f = g_lin * a0 / (1.0 + x * g_lin)
+    else:                                         # s = sqrt(Δp₁):  s² + x k s − Δp₀ = 0
+        xk = x * k
+        f = k * 2.0 * a0 / (xk + math.sqrt(xk * xk + 4.0 * a0))
+    return f if dp0 > 0.0 else -f
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def reservoir_orifice_flow(F, cda, mass, volume, p_res, rho_res, dp_lin, dt):
+    """Backward-Euler mass flow [kg/s] out of a liquid volume (``mass`` at ``volume``, the volume already at
+    the step's end) into a reservoir at p_res through C_d·A: ``implicit_orifice_flow`` with the volume's
+    compliance taken as the secant of the equation of state between its pressure before and after the
+    flow (two corrections of the tangent a²/V), since one step of a plunger can compress a small pump
+    chamber by tens of bar, over which a²/V changes by a few per cent."""
+    p0, rho0, a2 = volume_state(F, mass, volume)
+    c = a2 / volume
+    f = implicit_orifice_flow(cda, p0, p_res, rho0, rho_res, dp_lin, dt, c, 0.0)
+    for _ in range(2):
+        if f == 0.0:
+            break
+        p1 = volume_state(F, mass - dt * f, volume)[0]
+        if (p0 - p1) * f <= 0.0:
+            break
+        f = implicit_orifice_flow(cda, p0, p_res, rho0, rho_res, dp_lin, dt, (p0 - p1) / (dt * f), 0.0)
+    return f
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def implicit_flux(f, g, dt, c_a, c_b):
     """Linearised backward-Euler form of an explicit orifice flux f between two liquid volumes:
     f / (1 + dt g (c_a + c_b)), g = dṁ/dΔp, c = dp/dm = a²/V of each volume (0 for a reservoir).  The same

@@ -78,6 +78,7 @@ class FuelLineParams:
     window_start_deg: float = field(metadata={"min": 0.0, "max": 719.0})
     window_end_deg: float = field(metadata={"min": 0.0, "max": 719.0})
     initial_pressure_pa: float = field(metadata=POS)              # line at rest at the first window
+    settle_between_injections: bool                               # the frozen part starts from the settled line
 
     def validate(self, where: str) -> None:
         from sim_core.config import ConfigError
@@ -133,6 +134,7 @@ class FuelLineParams:
         P[fl.LP_VCH], P[fl.LP_VSAC] = self.nozzle_chamber_volume_m3, self.sac_volume_m3
         P[fl.LP_DPLIN], P[fl.LP_W0], P[fl.LP_W1] = self.linear_dp_pa, self.window_start_deg, self.window_end_deg
         P[fl.LP_RHOGAL] = fp.density(P, self.gallery_pressure_pa)
+        P[fl.LP_SETTLE] = 1.0 if self.settle_between_injections else 0.0
         return P
 
     def initial_state(self, back_pressure_pa: float = 1.0e5) -> np.ndarray:

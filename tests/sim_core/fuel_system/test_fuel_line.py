@@ -173,3 +173,101 @@ def test_the_stand_alone_line_brackets_the_maps_full_load_fuel_between_the_engin
             masses.append(inj.mass_kg)
         assert masses[0] > masses[1] > masses[2], (rpm, masses)
         assert masses[2] < pump.delivery_kg(12.0, rpm) < masses[0], rpm
+
+
+@pytest.mark.parametrize("dp0, x, dp_lin", [(5e5, 1e-9, 1e4), (5e5, 1e-4, 1e4), (-3e7, 5e-5, 1e4), (2e4, 3e-5, 1e4),
+                                            (8e3, 1e-3, 1e4), (-1.5e4, 2e-4, 1e4), (2e7, 10.0, 1e4)])
+def test_the_orifice_flow_is_the_backward_euler_solution_and_keeps_its_sign(dp0, x, dp_lin):
+    """ṁ from Δp₀ over dt through C_d A between compliances c_a + c_b (x = dt (c_a + c_b), here dt = 1):
+    the end-of-step difference Δp₁ = Δp₀ − x ṁ satisfies ṁ = orifice_flow(Δp₁), in both laws (linear below
+    dp_lin, square root above), and lies between 0 and Δp₀ however stiff the link."""
+    cda, rho = 2e-6, 830.0
+    f = fp.implicit_orifice_flow(cda, 1e7 + dp0, 1e7, rho, rho, dp_lin, 1.0, x, 0.0)
+    dp1 = dp0 - x * f
+    f_end, _ = fp.orifice_flow(cda, 1e7 + dp1, 1e7, rho, rho, dp_lin)
+    assert f == pytest.approx(f_end, rel=1e-9, abs=1e-18)
+    assert 0.0 <= dp1 / dp0 < 1.0
+
+
+def _window_trace(rpm, rack, cycles=3, back_pressure_pa=6.0e6):
+    """The line run ``cycles`` windows, then the next window degree by degree: (φ at the degree's end, port
+    area, pump-chamber pressure, plunger velocity dh/dφ, valve lift)."""
+    from sim_core.fuel_system.pump_chamber import chamber_volume, effective_stroke, plunger_lift, port_area
+    line = FuelLine(LINE)
+    for _ in range(cycles):
+        line.cycle(rack, rpm, back_pressure_pa)
+    LP, s = line.LP, line.state
+    omega = rpm * math.pi / 30.0
+    rows = []
+    phi = math.floor(LINE.window_start_deg)
+    n_before = s[fl.LS_NWIN]
+    while s[fl.LS_NWIN] == n_before:
+        fl.advance_degree(LP, s, line.wk, float(phi), omega, back_pressure_pa)
+        h, dh = plunger_lift(phi + 1.0, LINE.cam_rise_start_deg, LINE.cam_rise_deg, LINE.cam_lift_m)
+        area = port_area(h, LINE.port_closure_lift_m, effective_stroke(rack, LINE.zero_delivery_rack_mm,
+                                                                        LINE.effective_stroke_per_rack_mm),
+                         LINE.port_diameter_m)
+        v = chamber_volume(LINE.chamber_dead_volume_m3, LP[fl.LP_APL], h, LP[fl.LP_AV], s[fl.LS_Y])
+        rows.append((phi + 1.0, area, fp.pressure(LP, s[fl.LS_MPC] / v), dh, s[fl.LS_Y]))
+        phi += 1
+    return rows, s
+
+
+@pytest.mark.parametrize("rpm, rack", [(1250.0, 12.0), (1500.0, 8.0), (1000.0, 5.0)])
+def test_with_the_port_open_the_pump_chamber_holds_the_quasi_steady_port_drop_and_the_valve_seats(rpm, rack):
+    """While the plunger rises with its port wide open (≥ 10 mm², before closure and after the spill) the pump
+    chamber is at the gallery pressure plus the port's quasi-steady drop, Δp = (ρ A_pl ḣ / C_d A)² / (2ρ)
+    (a chamber of 1 µm³ and a port of mm² settle in µs). The delivery valve is back on its seat when the
+    window ends, so the frozen part of the cycle holds a sealed line. Until 2026-12-25 the tangent-linearised
+    port flux left the chamber at the vapour pressure, and the compression of each step (~20 bar before the
+    port relieved it) held the valve 0.3-0.5 mm open for ~70 °CA after the injection."""
+    rows, s = _window_trace(rpm, rack)
+    LP = LINE.packed()
+    rho = fp.density(LP, LINE.gallery_pressure_pa)
+    omega_deg = rpm * 6.0
+    checked = 0
+    for phi, area, p, dh, y in rows:
+        if area >= 1e-5 and dh > 0.0 and y == 0.0:
+            q = LP[fl.LP_APL] * dh * omega_deg
+            expected = LINE.gallery_pressure_pa + (rho * q / (LINE.port_cd * area)) ** 2 / (2.0 * rho)
+            assert p == pytest.approx(expected, rel=0.05), (phi, p, expected)
+            checked += 1
+    assert checked >= 10
+    assert s[fl.LS_Y] == 0.0 and s[fl.LS_X] == 0.0
+
+
+def test_the_settled_line_repeats_at_a_low_rack_and_does_not_depend_on_the_window_end():
+    """Between injections the sealed line settles at one pressure holding its mass (waves in a 2 mm bore damp
+    in ~10 ms, the frozen part lasts ≥ 40 ms): so the next injection does not depend on where the window
+    ends, and at a rack whose port never closes fully the line repeats cycle after cycle. With the waves
+    frozen mid-flight (before 2026-12-25; 1180 rpm, 40 bar) the delivery moved by +0.45 % at 12 mm and
+    −2.8 % at 3.19 mm between window ends of 250° and 400°, and scattered from cycle to cycle by ±0.1 % at
+    12 mm and ±1 % at 3.2-3.6 mm."""
+    masses = {}
+    for end in (250.0, 400.0):
+        line = FuelLine(dataclasses.replace(LINE, window_end_deg=end))
+        masses[end] = [line.cycle(12.0, 1250.0, 6.0e6).mass_kg for _ in range(4)][-1]
+    assert masses[250.0] == pytest.approx(masses[400.0], rel=1e-12)
+    for rack in (LINE.zero_delivery_rack_mm - 0.3, LINE.zero_delivery_rack_mm + 0.15):
+        line = FuelLine(LINE)
+        ms = [line.cycle(rack, 1180.0, 4.0e6).mass_kg for _ in range(14)]
+        assert ms[-1] > 0.0
+        assert max(ms[8:]) - min(ms[8:]) <= 1e-9 * ms[-1], (rack, ms)
+
+
+def test_a_secondary_needle_lift_adds_its_mass_but_not_its_time():
+    """Against 90 bar the wave reflected after the needle has closed lifts it again (a secondary injection, a
+    known fault of pump-line-nozzle systems). The injection's mass includes that fuel; its duration and mean
+    Δp are the main injection's, up to the first closing (the spray's SMD is set then)."""
+    line = FuelLine(LINE)
+    for _ in range(3):
+        inj = line.cycle(12.0, 1250.0, 9.0e6)
+    idx = np.nonzero(inj.rate_kg_per_deg > 0.0)[0]
+    gap = np.nonzero(np.diff(idx) > 1)[0]
+    assert len(gap) >= 1
+    main_end = inj.phi_deg[idx[gap[0]]] + 1.0
+    secondary = inj.rate_kg_per_deg[idx[gap[0] + 1]:].sum()
+    assert secondary > 0.0
+    assert inj.start_deg + inj.duration_deg <= main_end
+    assert inj.start_deg + inj.duration_deg > main_end - 1.0
+    assert inj.rate_kg_per_deg.sum() == pytest.approx(inj.mass_kg, rel=1e-12)
