@@ -65,16 +65,18 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   cam_lift_m: 0.010
   plunger_diameter_m: 0.012
   port_closure_lift_m: 0.003
-  port_diameter_m: 0.005      # assumed: fill and spill ports (2 x ~3.5 mm) lumped in one
+  port_diameter_m: 0.0035     # assumed: each of the fill and spill ports (2 x 3.5 mm, 19.2 mm2 together)
+  port_count: 2               # assumed: a helix on each side (larger PE-P elements, for balance): both spill
   port_cd: 0.7                # assumed
   gallery_pressure_pa: 2.0e+5 # assumed feed pressure
   # helix: calibrated (scripts/calibrate_fuel_line.py, stand-alone line against 60 bar) to the delivery map at the
-  # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm (slope 0.20648, zero 3.735), then z0 moved so the engine's
-  # full-load fuel matches the map (scripts/fuel_line_steady.py, 2026-12-25 after the line's numerics were mended:
-  # 190.96 / 188.60 mg against the map's 189.05 / 189.90 mg; 1520.2 N m, 239.4 kW)
-  zero_delivery_rack_mm: 3.465  # the engine's line delivers ~3 % less than stand-alone against 60 bar (its
-  # prechamber rises from 18 to 117 bar over an injection); 4.59 before issue 11's engine, 4.0 with the old numerics
-  effective_stroke_per_rack_mm: 0.20648
+  # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm (slope 0.20598, zero 2.730), then z0 moved so the engine's
+  # full-load fuel matches the map (scripts/fuel_line_steady.py, 2026-12-25, numerics mended, two ports:
+  # 191.10 / 188.33 mg against the map's 189.05 / 189.90 mg; 1522.6 N m, 239.5 kW)
+  zero_delivery_rack_mm: 2.57  # the engine's line delivers ~1.5 % less than stand-alone against 60 bar (its
+  # prechamber rises from 18 to 117 bar over an injection); 4.59 before issue 11's engine, 4.0 with the old
+  # numerics, 3.465 with one lumped 5 mm port
+  effective_stroke_per_rack_mm: 0.20598
   chamber_dead_volume_m3: 1.2e-6  # assumed
   # delivery valve with retraction collar, ASSUMED (6 mm guide, 1.2 mm lift, 0.3 mm retraction stroke = 8.5 mm3)
   valve_guide_diameter_m: 0.006

@@ -57,7 +57,7 @@ WINDOW_EXTENSION_DEG = 60.0
  LP_AV, LP_DV, LP_MV, LP_FV, LP_KV, LP_CV, LP_YMAX, LP_YR, LP_CDV, LP_APASS, LP_VDC,
  LP_L, LP_D, LP_N, LP_COUR, LP_AMAX,
  LP_AG, LP_AS, LP_MN, LP_FN, LP_KN, LP_CN, LP_XMAX, LP_CDS, LP_DS, LP_CDAH, LP_VCH, LP_VSAC,
- LP_DPLIN, LP_W0, LP_W1, LP_RHOGAL, LP_SETTLE, NLP_TAIL) = range(NFUEL, NFUEL + 45)
+ LP_DPLIN, LP_W0, LP_W1, LP_RHOGAL, LP_SETTLE, LP_NPORT, NLP_TAIL) = range(NFUEL, NFUEL + 46)
 NLP = NLP_TAIL
 
 # ---- state: lumped masses, valve and needle, bookkeeping, window records, then the pipe cells ----------
@@ -111,7 +111,7 @@ def line_step(LP, ls, wk, h, dt, p_b, closed_right):
     cell_pressures(F, m, q, dx * area, p, u, b)
     # port: pump chamber <-> gallery, then the delivery valve from the chamber's pressure after the port
     s_eff = effective_stroke(ls[LS_RACK], LP[LP_Z0], LP[LP_DSDZ])
-    cda = LP[LP_CDPORT] * port_area(h, LP[LP_HPC], s_eff, LP[LP_DPORT])
+    cda = LP[LP_CDPORT] * port_area(h, LP[LP_HPC], s_eff, LP[LP_DPORT], LP[LP_NPORT])
     f_port = reservoir_orifice_flow(F, cda, ls[LS_MPC], v_pc, LP[LP_PGAL], LP[LP_RHOGAL], LP[LP_DPLIN], dt)
     if f_port != 0.0:
         p_pc, rho_pc, a2 = volume_state(F, ls[LS_MPC] - dt * f_port, v_pc)

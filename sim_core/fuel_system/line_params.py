@@ -37,7 +37,8 @@ class FuelLineParams:
     cam_lift_m: float = field(metadata=POS)
     plunger_diameter_m: float = field(metadata=POS)
     port_closure_lift_m: float = field(metadata=POS)
-    port_diameter_m: float = field(metadata=POS)
+    port_diameter_m: float = field(metadata=POS)                  # each port's
+    port_count: int = field(metadata={"min": 1, "max": 4})
     port_cd: float = field(metadata={"gt": 0.0, "max": 1.0})
     gallery_pressure_pa: float = field(metadata=POS)
     zero_delivery_rack_mm: float = field(metadata={"min": 0.0})
@@ -135,6 +136,7 @@ class FuelLineParams:
         P[fl.LP_DPLIN], P[fl.LP_W0], P[fl.LP_W1] = self.linear_dp_pa, self.window_start_deg, self.window_end_deg
         P[fl.LP_RHOGAL] = fp.density(P, self.gallery_pressure_pa)
         P[fl.LP_SETTLE] = 1.0 if self.settle_between_injections else 0.0
+        P[fl.LP_NPORT] = float(self.port_count)
         return P
 
     def initial_state(self, back_pressure_pa: float = 1.0e5) -> np.ndarray:

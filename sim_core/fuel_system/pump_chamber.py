@@ -1,15 +1,17 @@
-"""Pump element of the in-line (Bosch PE-P) pump: cam-driven plunger, pump chamber, fill/spill port.
+"""Pump element of the in-line (Bosch PE-P) pump: cam-driven plunger, pump chamber, fill and spill ports.
 
 * Plunger lift from the cam (cylinder crank angle φ, the pump cam turning at half engine speed), harmonic
   flanks [A]: h(φ) = H/2 (1 − cos(π (φ − φ_0)/Φ)) over the rise φ_0 … φ_0 + Φ, then the mirror-image fall,
   zero elsewhere; dh/dφ follows.
-* Port (fill and spill ports lumped in one circular port of diameter d_p): the plunger's top edge covers it
-  from the lift h_pc (port closure, the geometric start of delivery, fixed by the constant-start helix) and
-  the helix edge uncovers it again from h_sp = h_pc + s_eff(z): the rack z turns the plunger, setting the
-  effective stroke s_eff = (z − z_0) · ds/dz (helix lead).  The open area is the circular segment left
-  uncovered: A(h) = A_seg(h_pc − h) + A_seg(h − h_sp) (each clipped to 0 … π d_p²/4), so a short (or negative,
-  z < z_0) effective stroke never closes the port completely.  Flow to/from the gallery (constant feed pressure) is the
-  orifice equation (``fuel_properties.orifice_flow``) through C_d·A(h).
+* Ports: n_p equal circular ports of diameter d_p at one height in the barrel (the fill and the spill port;
+  assumed with a helix on each side, as larger PE-P elements have for balance, so the helix uncovers both).
+  The plunger's top edge covers them from the lift h_pc (port closure, the geometric start of delivery: the
+  top edge is straight, constant start) and the helix edge uncovers them again from h_sp = h_pc + s_eff(z):
+  the rack z turns the plunger, setting the effective stroke s_eff = (z − z_0) · ds/dz (helix lead).  The
+  open area is n_p circular segments: A(h) = n_p [A_seg(h_pc − h) + A_seg(h − h_sp)] (each port's clipped
+  to 0 … π d_p²/4), so a short (or negative, z < z_0) effective stroke never closes the ports completely.
+  Flow to/from the gallery (constant feed pressure) is the orifice equation through C_d·A(h), taken at the
+  step's end (``fuel_properties.reservoir_orifice_flow``).
 * Chamber volume V_pc = V_0 − A_pl h + A_v y (y the delivery-valve lift: the valve moving off its seat
   enlarges the chamber below it); its fuel mass is the state, pressure from the equation of state.
 """
@@ -43,11 +45,12 @@ def segment_area(u, d):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def port_area(h, h_close, s_eff, d_port):
-    """Open port area [m²] at plunger lift h: uncovered below port closure and again after the helix spill."""
+def port_area(h, h_close, s_eff, d_port, n_ports):
+    """Open area [m²] of ``n_ports`` equal ports at plunger lift h: uncovered below port closure and again
+    after the helix spill."""
     a = segment_area(h_close - h, d_port) + segment_area(h - (h_close + s_eff), d_port)
     full = 0.25 * math.pi * d_port * d_port
-    return a if a < full else full
+    return n_ports * (a if a < full else full)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})

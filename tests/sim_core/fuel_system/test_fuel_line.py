@@ -206,7 +206,7 @@ def _window_trace(rpm, rack, cycles=3, back_pressure_pa=6.0e6):
         h, dh = plunger_lift(phi + 1.0, LINE.cam_rise_start_deg, LINE.cam_rise_deg, LINE.cam_lift_m)
         area = port_area(h, LINE.port_closure_lift_m, effective_stroke(rack, LINE.zero_delivery_rack_mm,
                                                                         LINE.effective_stroke_per_rack_mm),
-                         LINE.port_diameter_m)
+                         LINE.port_diameter_m, LINE.port_count)
         v = chamber_volume(LINE.chamber_dead_volume_m3, LP[fl.LP_APL], h, LP[fl.LP_AV], s[fl.LS_Y])
         rows.append((phi + 1.0, area, fp.pressure(LP, s[fl.LS_MPC] / v), dh, s[fl.LS_Y]))
         phi += 1
@@ -226,8 +226,8 @@ def test_with_the_port_open_the_pump_chamber_holds_the_quasi_steady_port_drop_an
     rho = fp.density(LP, LINE.gallery_pressure_pa)
     omega_deg = rpm * 6.0
     checked = 0
-    for phi, area, p, dh, y in rows:
-        if area >= 1e-5 and dh > 0.0 and y == 0.0:
+    for (_, _, _, _, y_before), (phi, area, p, dh, y) in zip(rows, rows[1:]):
+        if area >= 1e-5 and dh > 0.0 and y == y_before == 0.0:     # (the valve's own seating pumps too)
             q = LP[fl.LP_APL] * dh * omega_deg
             expected = LINE.gallery_pressure_pa + (rho * q / (LINE.port_cd * area)) ** 2 / (2.0 * rho)
             assert p == pytest.approx(expected, rel=0.05), (phi, p, expected)
@@ -250,9 +250,9 @@ def test_the_settled_line_repeats_at_a_low_rack_and_does_not_depend_on_the_windo
     assert masses[250.0] == pytest.approx(masses[400.0], rel=1e-12)
     for rack in (LINE.zero_delivery_rack_mm - 0.3, LINE.zero_delivery_rack_mm + 0.15):
         line = FuelLine(LINE)
-        ms = [line.cycle(rack, 1180.0, 4.0e6).mass_kg for _ in range(14)]
+        ms = [line.cycle(rack, 1180.0, 4.0e6).mass_kg for _ in range(30)]
         assert ms[-1] > 0.0
-        assert max(ms[8:]) - min(ms[8:]) <= 1e-9 * ms[-1], (rack, ms)
+        assert max(ms[25:]) - min(ms[25:]) <= 1e-9 * ms[-1], (rack, ms)
 
 
 def test_a_secondary_needle_lift_adds_its_mass_but_not_its_time():

@@ -64,9 +64,9 @@ def test_table1_and_the_maps_full_load_fuel_with_the_injection_line(moc_full_loa
     """Issue 16: with the line, Table 1 stays met (1520 +- 45 N m at 1250 rpm, 236 +- 7 kW at 1500 rpm) and the
     full-load fuel per stroke matches the delivery map's within 3 % where the map was fitted. Calibration:
     fuel_line.zero_delivery_rack_mm was moved to the map's full-load fuel at these two speeds (docs/validation.md:
-    190.96 / 188.60 mg against the map's 189.05 / 189.90 mg; 1520.2 N m, 239.4 kW, 2026-12-25 after the line's
-    numerics were mended). Nothing checked it before 2026-12-25: from the merge of issue 11's engine on, the
-    line delivered 180 mg (1423 N m) while the docs said met."""
+    191.10 / 188.33 mg against the map's 189.05 / 189.90 mg; 1522.6 N m, 239.5 kW, 2026-12-25 after the line's
+    numerics were mended and its two ports replaced the lumped one). Nothing checked it before 2026-12-25:
+    from the merge of issue 11's engine on, the line delivered 180 mg (1423 N m) while the docs said met."""
     r1250, r1500 = moc_full_load[1250], moc_full_load[1500]
     assert r1250.converged and r1500.converged
     assert r1250.last["torque_nm"] == pytest.approx(1520, abs=45)
@@ -75,14 +75,15 @@ def test_table1_and_the_maps_full_load_fuel_with_the_injection_line(moc_full_loa
     stop = r1250.loaded.engine.governor.full_load_stop_mm
     for rpm, r in moc_full_load.items():
         assert r.last["fuel_mg_per_cyl"] == pytest.approx(pump.delivery_kg(stop, rpm) * 1e6, rel=0.03)
-    assert r1250.last["torque_nm"] == pytest.approx(1520.2, abs=1.0)
-    assert r1500.last["power_kw"] == pytest.approx(239.4, abs=0.2)
+    assert r1250.last["torque_nm"] == pytest.approx(1522.6, abs=1.0)
+    assert r1500.last["power_kw"] == pytest.approx(239.5, abs=0.2)
 
 
 @pytest.mark.validation
 def test_the_load_ramps_low_load_start_converges_with_the_injection_line():
-    """The load ramp starts at 1180 rpm and 10 % load, where the rack (~3.4 mm) sits at the helix's zero: the
-    plunger never covers the port fully and the line delivers through the throttled port. Until 2026-12-25
+    """The load ramp starts at 1180 rpm and 10 % load, where the rack (~3.4 mm) is 0.8 mm above the helix's
+    zero: the effective stroke (16 mg) is less than half of the fuel (37.6 mg), the rest comes through the
+    throttled port closure and spill. Until 2026-12-25
     that steady state did not converge in 200 cycles with moc (residual ~0.01, each cylinder's fuel
     scattering by ~1 % from cycle to cycle): the waves of the pipe were frozen mid-flight between injections
     and the delivery valve was held off its seat. It converges now, with every cylinder at one fuel."""
