@@ -315,12 +315,13 @@ class Cylinder:
         return p_i - float(before[0]), p_e - float(before[1])
 
     def _log_injection(self) -> None:
-        """Append the line's last injection: cycle, needle opening (dynamic timing) and duration [°CA],
-        mass, mean nozzle Δp, peak nozzle pressure, rack (kept for the last 64 injections)."""
+        """Append the line's last injection: cycle, needle opening (dynamic timing), start of delivery at the
+        pump and duration [°CA], mass, mean nozzle Δp, peak nozzle pressure, rack (the last 64 kept)."""
         s = self._ls
         self.injection_log.append({
             "cycle": int((s[fl.LS_LAST_WTH] - self.offset) // 720) + 1,
             "start_deg": float(s[fl.LS_LAST_START]) if s[fl.LS_LAST_M] > 0.0 else float("nan"),
+            "delivery_start_deg": float(s[fl.LS_LAST_DSTART]) if s[fl.LS_LAST_DSTART] >= 0.0 else float("nan"),
             "duration_deg": float(s[fl.LS_LAST_DUR]), "mass_kg": float(s[fl.LS_LAST_M]),
             "mean_dp_pa": float(s[fl.LS_LAST_DP]), "peak_pressure_pa": float(s[fl.LS_LAST_PEAK]),
             "rack_mm": float(s[fl.LS_LAST_RACK])})

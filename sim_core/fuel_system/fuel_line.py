@@ -29,7 +29,8 @@ frozen mid-flight (which made the delivery depend on where the window ends and s
 by up to 3 % at low racks).  At the window start the pump chamber is refilled to the gallery pressure
 at its current volume (its port is open for the whole frozen part; the refill is booked as gallery flow).
 
-Per window (one injection) the line records: injected mass, needle opening and closing angles, the mean
+Per window (one injection) the line records: the start of delivery (first flow past the delivery valve),
+injected mass, needle opening and closing angles, the mean
 nozzle pressure drop (time mean of p_ch − p_b while the needle is open: Hiroyasu's Δp) and the peak nozzle
 pressure (``LS_LAST_*``, read by the cylinder after the block).  Angles and mean Δp are the main
 injection's, up to the needle's first closing: a reflected wave that lifts the needle again later in the
@@ -64,7 +65,8 @@ NLP = NLP_TAIL
 (LS_MPC, LS_Y, LS_VY, LS_MDC, LS_MCH, LS_X, LS_VX, LS_MSAC, LS_SPILL, LS_INJ,
  LS_ACTIVE, LS_CM, LS_CSTART, LS_CEND, LS_CDPT, LS_COPEN, LS_CPEAK, LS_NWIN,
  LS_LAST_M, LS_LAST_START, LS_LAST_DUR, LS_LAST_DP, LS_LAST_PEAK, LS_LAST_RACK,
- LS_RACK, LS_CLOSED, LS_PB, LS_PHIW, LS_RHOG, LS_WTH, LS_LAST_WTH, LS_MAIN_DONE, NLS_HEAD) = range(33)
+ LS_RACK, LS_CLOSED, LS_PB, LS_PHIW, LS_RHOG, LS_WTH, LS_LAST_WTH, LS_MAIN_DONE,
+ LS_VM, LS_DSTART, LS_LAST_DSTART, NLS_HEAD) = range(36)
 
 
 def state_size(n_cells: int) -> int:
@@ -128,6 +130,7 @@ def line_step(LP, ls, wk, h, dt, p_b, closed_right):
     # book the masses (every flow on both sides)
     ls[LS_MPC] += -dt * (f_port + f_v)
     ls[LS_MDC] += dt * (f_v - f_in)
+    ls[LS_VM] += dt * f_v
     ls[LS_MCH] += dt * f_out - m_seat
     ls[LS_MSAC] = m_sac
     ls[LS_SPILL] += dt * f_port
@@ -165,6 +168,8 @@ def _open_window(LP, ls, phi):
     ls[LS_COPEN] = 0.0
     ls[LS_CPEAK] = 0.0
     ls[LS_MAIN_DONE] = 0.0
+    ls[LS_VM] = 0.0
+    ls[LS_DSTART] = -1.0
     ls[LS_PHIW] = phi
 
 
@@ -196,6 +201,7 @@ def _close_window(LP, ls):
     ls[LS_NWIN] += 1.0
     ls[LS_LAST_M] = ls[LS_CM]
     ls[LS_LAST_START] = ls[LS_CSTART]
+    ls[LS_LAST_DSTART] = ls[LS_DSTART]
     ls[LS_LAST_DUR] = ls[LS_CEND] - ls[LS_CSTART] if ls[LS_CSTART] >= 0.0 else 0.0
     ls[LS_LAST_DP] = ls[LS_CDPT] / ls[LS_COPEN] if ls[LS_COPEN] > 0.0 else 0.0
     ls[LS_LAST_PEAK] = ls[LS_CPEAK]
@@ -233,6 +239,8 @@ def advance_degree(LP, ls, wk, phi_a, omega, p_b):
         h, _ = plunger_lift(phi1, LP[LP_PHI0], LP[LP_RISE], LP[LP_LIFT])
         open_before = ls[LS_X] > 0.0
         mo = line_step(LP, ls, wk, h, dt, p_b, False)
+        if ls[LS_DSTART] < 0.0 and ls[LS_VM] > 0.0:         # start of delivery: first flow past the valve
+            ls[LS_DSTART] = ph + j * hdeg
         if mo > 0.0 and (open_before or ls[LS_X] > 0.0):     # needle off its seat (not the sac's dribble)
             if ls[LS_CSTART] < 0.0:
                 ls[LS_CSTART] = ph + j * hdeg

@@ -152,7 +152,7 @@ class FuelLineParams:
         s[fl.LS_MSAC] = fp.density(P, back_pressure_pa) * self.sac_volume_m3
         v_cell = math.pi / 4.0 * self.pipe_inner_diameter_m ** 2 * self.pipe_length_m / n
         s[fl.NLS_HEAD:fl.NLS_HEAD + n] = rho * v_cell
-        s[fl.LS_CSTART] = s[fl.LS_CEND] = -1.0
+        s[fl.LS_CSTART] = s[fl.LS_CEND] = s[fl.LS_DSTART] = s[fl.LS_LAST_DSTART] = -1.0
         return s
 
 
@@ -168,6 +168,7 @@ class Injection:
     duration_deg: float
     mean_dp_pa: float
     peak_pressure_pa: float
+    delivery_start_deg: float    # first flow past the delivery valve (the pump's dynamic start of delivery)
 
 
 class FuelLine:
@@ -204,4 +205,4 @@ class FuelLine:
         s = self.state
         return Injection(np.array(phis, dtype=float), np.array(rates), np.array(pch), float(s[fl.LS_LAST_M]),
                          float(s[fl.LS_LAST_START]), float(s[fl.LS_LAST_DUR]), float(s[fl.LS_LAST_DP]),
-                         float(s[fl.LS_LAST_PEAK]))
+                         float(s[fl.LS_LAST_PEAK]), float(s[fl.LS_LAST_DSTART]))

@@ -271,3 +271,23 @@ def test_a_secondary_needle_lift_adds_its_mass_but_not_its_time():
     assert inj.start_deg + inj.duration_deg <= main_end
     assert inj.start_deg + inj.duration_deg > main_end - 1.0
     assert inj.rate_kg_per_deg.sum() == pytest.approx(inj.mass_kg, rel=1e-12)
+
+
+def test_the_needle_opens_a_wave_transit_after_the_start_of_delivery_and_delivery_leads_port_closure():
+    """The dynamic timing = the start of delivery (first flow past the delivery valve) + the wave's transit
+    L/a + the needle's opening. No injection can start sooner after delivery than L/a at the line's highest
+    sound speed (the peak pressure's). The start of delivery itself leads the geometric port closure (the
+    static timing), by more at higher speed: the throttled ports raise the chamber's pressure as ḣ²
+    (docs/validation.md: that lead is why the lag to the static timing is about half the pipe delay)."""
+    static = section("fuel_pump", FuelPumpParams).static_timing_deg     # the cam puts port closure there
+    leads = []
+    for rpm in (1000.0, 1250.0, 1500.0):
+        line = FuelLine(LINE)
+        for _ in range(4):
+            inj = line.cycle(12.0, rpm, 6.0e6)
+        transit_deg = LINE.pipe_length_m / fp.sound_speed(LINE.fuel_vector(), inj.peak_pressure_pa) * 6.0 * rpm
+        print(f"{rpm:.0f} rpm: delivery {inj.delivery_start_deg:.2f}, needle {inj.start_deg:.2f}, "
+              f"transit {transit_deg:.2f} degCA")
+        assert inj.start_deg - inj.delivery_start_deg >= transit_deg, rpm
+        leads.append(static - inj.delivery_start_deg)
+    assert 0.0 < leads[0] < leads[1] < leads[2], leads
