@@ -161,6 +161,8 @@ def reservoir_orifice_flow(F, cda, mass, volume, p_res, rho_res, dp_lin, dt):
 def implicit_flux(f, g, dt, c_a, c_b):
     """Linearised backward-Euler form of an explicit orifice flux f between two liquid volumes:
     f / (1 + dt g (c_a + c_b)), g = dṁ/dΔp, c = dp/dm = a²/V of each volume (0 for a reservoir).  The same
-    flux leaves one volume and enters the other (conservative); the pressure equalisation through the
-    orifice is stable for any step (the small, stiff volumes of the pump chamber and the nozzle)."""
+    flux leaves one volume and enters the other (conservative) and stays bounded for any step, but for a
+    square-root law the end-of-step Δp is Δp₀ (1 − y)/(1 + y), y = dt g (c_a + c_b): it changes sign once
+    y > 1 and tends to −Δp₀ (``implicit_orifice_flow`` does not).  Used for the injector's seat, where y stays
+    below ≈ 0.5 (the 200 mm³ nozzle chamber behind the seat and the hole in series)."""
     return f / (1.0 + dt * g * (c_a + c_b))
