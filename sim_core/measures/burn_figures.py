@@ -3,7 +3,9 @@
 From the per-degree record of one cylinder (``CylinderOutput`` fields, φ on the paper's axis, firing TDC at
 180 °CA) over one complete cylinder cycle:
 
-* ``soi_deg``: start of injection, the first degree in which fuel enters the prechamber;
+* ``soi_deg``: start of injection, the first degree in which more than ``SOI_FRACTION`` of the cycle's fuel
+  enters the prechamber (the injection line's sac decompresses into it when its window opens: ~1e-6 of the
+  fuel, not a start of injection; the map's half-sine puts ~0.3 % into its first degree);
 * ``burn_01/10/50/90_deg``: angles at which the cumulative fuel burned (both chambers) reaches 1/10/50/90 %
   of the fuel injected in the cycle (linear interpolation inside the degree); ``burn_10_90_deg`` their span;
 * ``pre_soc_deg`` / ``main_soc_deg``: start of combustion of each chamber, where its own cumulative burn
@@ -22,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 SOC_FRACTION = 0.005
+SOI_FRACTION = 1e-4
 TDC_DEG = 180.0
 
 
@@ -56,7 +59,7 @@ def burn_figures(rec, a_fch_j_per_kg: float) -> dict[str, float]:
     burned = fb_m + fb_p
     cum = np.cumsum(burned)
     out = {"fuel_injected_mg": fuel * 1e6, "fuel_burned_mg": float(burned.sum()) * 1e6}
-    j_soi = np.flatnonzero(inj > 0.0)
+    j_soi = np.flatnonzero(inj > SOI_FRACTION * fuel)
     out["soi_deg"] = float(phi_end[j_soi[0]] - 1.0) if len(j_soi) else float("nan")
     for pct in (1, 10, 50, 90):
         out[f"burn_{pct:02d}_deg"] = _crossing(phi_end, cum, pct / 100.0 * fuel)
