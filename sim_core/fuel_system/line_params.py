@@ -16,6 +16,7 @@ import numpy as np
 from sim_core.fuel_system import fuel_line as fl
 from sim_core.fuel_system import fuel_properties as fp
 from sim_core.fuel_system.injector import needle_preload
+from sim_core.fuel_system.pump_chamber import chamber_volume, effective_stroke, plunger_lift, port_area
 
 POS = {"gt": 0.0}
 
@@ -163,6 +164,11 @@ class Injection:
     phi_deg: np.ndarray          # degree starts (cylinder angle)
     rate_kg_per_deg: np.ndarray  # mass injected in [φ, φ + 1)
     nozzle_p_pa: np.ndarray      # nozzle-chamber pressure at the end of each degree
+    pump_p_pa: np.ndarray        # pump-chamber pressure at the end of each degree
+    delivery_p_pa: np.ndarray    # delivery-chamber (pipe inlet) pressure at the end of each degree
+    valve_lift_m: np.ndarray     # delivery-valve lift at the end of each degree
+    needle_lift_m: np.ndarray    # needle lift at the end of each degree
+    port_area_m2: np.ndarray     # open area of the fill and spill ports at the end of each degree
     mass_kg: float
     start_deg: float
     duration_deg: float
@@ -190,19 +196,23 @@ class FuelLine:
         omega = speed_rpm * math.pi / 30.0
         self.state[fl.LS_RACK] = rack_mm
         n_before = self.state[fl.LS_NWIN]
-        phis, rates, pch = [], [], []
+        LP, s = self.LP, self.state
+        s_eff = effective_stroke(rack_mm, p.zero_delivery_rack_mm, p.effective_stroke_per_rack_mm)
+        rows = []
         phi = math.floor(p.window_start_deg)
         while True:
             pb = back_pressure_pa(phi) if callable(back_pressure_pa) else float(back_pressure_pa)
-            dm = fl.advance_degree(self.LP, self.state, self.wk, float(phi), omega, pb)
-            if self.state[fl.LS_NWIN] > n_before:
+            dm = fl.advance_degree(LP, s, self.wk, float(phi), omega, pb)
+            if s[fl.LS_NWIN] > n_before:
                 break
-            phis.append(phi)
-            rates.append(dm)
-            v_ch = p.nozzle_chamber_volume_m3 + (self.LP[fl.LP_AG] - self.LP[fl.LP_AS]) * self.state[fl.LS_X]
-            pch.append(fp.pressure(self.LP, self.state[fl.LS_MCH] / v_ch))
+            h, _ = plunger_lift(phi + 1.0, p.cam_rise_start_deg, p.cam_rise_deg, p.cam_lift_m)
+            v_pc = chamber_volume(p.chamber_dead_volume_m3, LP[fl.LP_APL], h, LP[fl.LP_AV], s[fl.LS_Y])
+            v_dc = p.delivery_chamber_volume_m3 - LP[fl.LP_AV] * s[fl.LS_Y]
+            v_ch = p.nozzle_chamber_volume_m3 + (LP[fl.LP_AG] - LP[fl.LP_AS]) * s[fl.LS_X]
+            rows.append((phi, dm, fp.pressure(LP, s[fl.LS_MCH] / v_ch), fp.pressure(LP, s[fl.LS_MPC] / v_pc),
+                         fp.pressure(LP, s[fl.LS_MDC] / v_dc), s[fl.LS_Y], s[fl.LS_X],
+                         port_area(h, p.port_closure_lift_m, s_eff, p.port_diameter_m, p.port_count)))
             phi += 1
-        s = self.state
-        return Injection(np.array(phis, dtype=float), np.array(rates), np.array(pch), float(s[fl.LS_LAST_M]),
-                         float(s[fl.LS_LAST_START]), float(s[fl.LS_LAST_DUR]), float(s[fl.LS_LAST_DP]),
-                         float(s[fl.LS_LAST_PEAK]), float(s[fl.LS_LAST_DSTART]))
+        cols = [np.array(c, dtype=float) for c in zip(*rows)] if rows else [np.zeros(0)] * 8
+        return Injection(*cols, float(s[fl.LS_LAST_M]), float(s[fl.LS_LAST_START]), float(s[fl.LS_LAST_DUR]),
+                         float(s[fl.LS_LAST_DP]), float(s[fl.LS_LAST_PEAK]), float(s[fl.LS_LAST_DSTART]))

@@ -189,30 +189,6 @@ def test_the_orifice_flow_is_the_backward_euler_solution_and_keeps_its_sign(dp0,
     assert 0.0 <= dp1 / dp0 < 1.0
 
 
-def _window_trace(rpm, rack, cycles=3, back_pressure_pa=6.0e6):
-    """The line run ``cycles`` windows, then the next window degree by degree: (φ at the degree's end, port
-    area, pump-chamber pressure, plunger velocity dh/dφ, valve lift)."""
-    from sim_core.fuel_system.pump_chamber import chamber_volume, effective_stroke, plunger_lift, port_area
-    line = FuelLine(LINE)
-    for _ in range(cycles):
-        line.cycle(rack, rpm, back_pressure_pa)
-    LP, s = line.LP, line.state
-    omega = rpm * math.pi / 30.0
-    rows = []
-    phi = math.floor(LINE.window_start_deg)
-    n_before = s[fl.LS_NWIN]
-    while s[fl.LS_NWIN] == n_before:
-        fl.advance_degree(LP, s, line.wk, float(phi), omega, back_pressure_pa)
-        h, dh = plunger_lift(phi + 1.0, LINE.cam_rise_start_deg, LINE.cam_rise_deg, LINE.cam_lift_m)
-        area = port_area(h, LINE.port_closure_lift_m, effective_stroke(rack, LINE.zero_delivery_rack_mm,
-                                                                        LINE.effective_stroke_per_rack_mm),
-                         LINE.port_diameter_m, LINE.port_count)
-        v = chamber_volume(LINE.chamber_dead_volume_m3, LP[fl.LP_APL], h, LP[fl.LP_AV], s[fl.LS_Y])
-        rows.append((phi + 1.0, area, fp.pressure(LP, s[fl.LS_MPC] / v), dh, s[fl.LS_Y]))
-        phi += 1
-    return rows, s
-
-
 @pytest.mark.parametrize("rpm, rack", [(1250.0, 12.0), (1500.0, 8.0), (1000.0, 5.0)])
 def test_with_the_port_open_the_pump_chamber_holds_the_quasi_steady_port_drop_and_the_valve_seats(rpm, rack):
     """While the plunger rises with its port wide open (≥ 10 mm², before closure and after the spill) the pump
@@ -221,13 +197,20 @@ def test_with_the_port_open_the_pump_chamber_holds_the_quasi_steady_port_drop_an
     window ends, so the frozen part of the cycle holds a sealed line. Until 2026-12-25 the tangent-linearised
     port flux left the chamber at the vapour pressure, and the compression of each step (~20 bar before the
     port relieved it) held the valve 0.3-0.5 mm open for ~70 °CA after the injection."""
-    rows, s = _window_trace(rpm, rack)
+    from sim_core.fuel_system.pump_chamber import plunger_lift
+    line = FuelLine(LINE)
+    for _ in range(4):
+        inj = line.cycle(rack, rpm, 6.0e6)
+    s = line.state
     LP = LINE.packed()
     rho = fp.density(LP, LINE.gallery_pressure_pa)
     omega_deg = rpm * 6.0
     checked = 0
-    for (_, _, _, _, y_before), (phi, area, p, dh, y) in zip(rows, rows[1:]):
-        if area >= 1e-5 and dh > 0.0 and y == y_before == 0.0:     # (the valve's own seating pumps too)
+    y = inj.valve_lift_m
+    for j in range(1, len(inj.phi_deg)):
+        phi, area, p = inj.phi_deg[j] + 1.0, inj.port_area_m2[j], inj.pump_p_pa[j]
+        dh = plunger_lift(phi, LINE.cam_rise_start_deg, LINE.cam_rise_deg, LINE.cam_lift_m)[1]
+        if area >= 1e-5 and dh > 0.0 and y[j] == y[j - 1] == 0.0:     # (the valve's own seating pumps too)
             q = LP[fl.LP_APL] * dh * omega_deg
             expected = LINE.gallery_pressure_pa + (rho * q / (LINE.port_cd * area)) ** 2 / (2.0 * rho)
             assert p == pytest.approx(expected, rel=0.05), (phi, p, expected)
