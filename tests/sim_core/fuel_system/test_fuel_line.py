@@ -193,7 +193,7 @@ def test_the_orifice_flow_is_the_backward_euler_solution_and_keeps_its_sign(dp0,
 def test_with_the_port_open_the_pump_chamber_holds_the_quasi_steady_port_drop_and_the_valve_seats(rpm, rack):
     """While the plunger rises with its port wide open (≥ 10 mm², before closure and after the spill) the pump
     chamber is at the gallery pressure plus the port's quasi-steady drop, Δp = (ρ A_pl ḣ / C_d A)² / (2ρ)
-    (a chamber of 1 µm³ and a port of mm² settle in µs). The delivery valve is back on its seat when the
+    (a chamber of ≈ 1 cm³ behind a port of mm² settles in µs). The delivery valve is back on its seat when the
     window ends, so the frozen part of the cycle holds a sealed line. Until 2026-12-25 the tangent-linearised
     port flux left the chamber at the vapour pressure, and the compression of each step (~20 bar before the
     port relieved it) held the valve 0.3-0.5 mm open for ~70 °CA after the injection."""

@@ -83,10 +83,10 @@ def test_table1_and_the_maps_full_load_fuel_with_the_injection_line(moc_full_loa
 def test_the_load_ramps_low_load_start_converges_with_the_injection_line():
     """The load ramp starts at 1180 rpm and 10 % load, where the rack (~3.4 mm) is 0.8 mm above the helix's
     zero: the effective stroke (16 mg) is less than half of the fuel (37.6 mg), the rest comes through the
-    throttled port closure and spill. Until 2026-12-25
-    that steady state did not converge in 200 cycles with moc (residual ~0.01, each cylinder's fuel
-    scattering by ~1 % from cycle to cycle): the waves of the pipe were frozen mid-flight between injections
-    and the delivery valve was held off its seat. It converges now, with every cylinder at one fuel."""
+    throttled port closure and spill. Until 2026-12-25 that steady state did not converge in 200 cycles with
+    moc (residual ~0.01, each cylinder's fuel scattering by ~1 % from cycle to cycle): the waves of the pipe
+    were frozen mid-flight between injections and the delivery valve was held off its seat. It converges
+    now, with every cylinder at one fuel."""
     r = run_scenario(load_scenario(CONFIG_DIR / "scenarios" / "load_ramp.yaml",
                                    ["fuel_pump.model=moc", "transient_cycles=1"]))
     assert r.converged, r.steady_residual
