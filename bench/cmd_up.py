@@ -13,6 +13,8 @@ import json
 import sys
 from pathlib import Path
 
+from bench_nodes.options import LIVE_PORT
+
 HELP = "run a scenario on the node graph (each node its own process) and record a bag"
 
 
@@ -36,8 +38,8 @@ def add_arguments(p) -> None:
     p.add_argument("--namespace", metavar="NAME", default="", help="put every node, topic, service and action of "
                    "this bench under /NAME, so that two benches in one ROS domain do not meet (the bag's topics are "
                    "then /NAME/...)")
-    p.add_argument("--live", nargs="?", type=int, const=8765, default=None, metavar="PORT",
-                   help="serve the bench topics to the Foxglove app on a WebSocket server (default port 8765; "
+    p.add_argument("--live", nargs="?", type=int, const=LIVE_PORT, default=None, metavar="PORT",
+                   help=f"serve the bench topics to the Foxglove app on a WebSocket server (default port {LIVE_PORT}; "
                         "docs/live.md)")
     p.add_argument("--daq-driver", metavar="NAME", help="DAQ driver of the daq node (sim, replay, mdf or an installed "
                    "one, docs/daq.md; default sim)")

@@ -34,10 +34,11 @@ import numpy as np
 
 from bench_bag import format as fmt
 from bench_bag import order as bag_order
+from bench_nodes.options import LIVE_PORT
 from bench_wire import topics
 from bench_wire.header import read_header
 
-DEFAULT_PORT = 8765
+DEFAULT_PORT = LIVE_PORT
 LIVE_PREFIX = "/live"
 MAX_PENDING_BLOCKS = 64
 NEW_RUN_BLOCKS = 4 * MAX_PENDING_BLOCKS   # a block index this far below the last one sent starts a new run

@@ -42,10 +42,13 @@ def add_record_arguments(p) -> None:
     p.add_argument("--ros-args", nargs=argparse.REMAINDER, default=None, help="ROS arguments (last)")
 
 
+LIVE_PORT = 8765   # the live view's default TCP port (bench_nodes.live_server, ``--live``)
+
+
 def add_live_arguments(p, what: str) -> None:
-    p.add_argument("--live", nargs="?", type=int, const=8765, default=None, metavar="PORT",
-                   help=f"also serve {what} to the Foxglove app on a WebSocket server (default port 8765; 0: any "
-                        "free port; docs/live.md)")
+    p.add_argument("--live", nargs="?", type=int, const=LIVE_PORT, default=None, metavar="PORT",
+                   help=f"also serve {what} to the Foxglove app on a WebSocket server (default port {LIVE_PORT}; "
+                        "0: any free port; docs/live.md)")
     p.add_argument("--live-host", default="127.0.0.1", metavar="ADDRESS",
                    help="address the live view listens on (default 127.0.0.1: this host only)")
 
