@@ -84,6 +84,15 @@ def line_mass(LP, ls):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
+def lumped_volumes(LP, ls, h):
+    """Volumes [m³] of the pump chamber (plunger at lift h, delivery valve at its lift), the delivery chamber
+    and the nozzle chamber (needle at its lift)."""
+    y = ls[LS_Y]
+    return (chamber_volume(LP[LP_V0], LP[LP_APL], h, LP[LP_AV], y), LP[LP_VDC] - LP[LP_AV] * y,
+            LP[LP_VCH] + (LP[LP_AG] - LP[LP_AS]) * ls[LS_X])
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def line_step(LP, ls, wk, h, dt, p_b, closed_right):
     """One time step dt of the line at plunger lift h [m] and prechamber pressure p_b; returns the mass
     injected [kg] (out of the hole) in the step.  wk: workspace of 5 N + 2 floats."""
@@ -101,9 +110,7 @@ def line_step(LP, ls, wk, h, dt, p_b, closed_right):
     y = ls[LS_Y]
     x = ls[LS_X]
     # pressures of the lumped volumes at their current volumes
-    v_pc = chamber_volume(LP[LP_V0], LP[LP_APL], h, LP[LP_AV], y)
-    v_dc = LP[LP_VDC] - LP[LP_AV] * y
-    v_ch = LP[LP_VCH] + (LP[LP_AG] - LP[LP_AS]) * x
+    v_pc, v_dc, v_ch = lumped_volumes(LP, ls, h)
     p_pc, rho_pc, a2 = volume_state(F, ls[LS_MPC], v_pc)
     c_pc = a2 / v_pc
     p_dc, rho_dc, a2 = volume_state(F, ls[LS_MDC], v_dc)
@@ -114,7 +121,8 @@ def line_step(LP, ls, wk, h, dt, p_b, closed_right):
     # port: pump chamber <-> gallery, then the delivery valve from the chamber's pressure after the port
     s_eff = effective_stroke(ls[LS_RACK], LP[LP_Z0], LP[LP_DSDZ])
     cda = LP[LP_CDPORT] * port_area(h, LP[LP_HPC], s_eff, LP[LP_DPORT], LP[LP_NPORT])
-    f_port = reservoir_orifice_flow(F, cda, ls[LS_MPC], v_pc, LP[LP_PGAL], LP[LP_RHOGAL], LP[LP_DPLIN], dt)
+    f_port = reservoir_orifice_flow(F, cda, ls[LS_MPC], v_pc, p_pc, rho_pc, c_pc, LP[LP_PGAL], LP[LP_RHOGAL],
+                                    LP[LP_DPLIN], dt)
     if f_port != 0.0:
         p_pc, rho_pc, a2 = volume_state(F, ls[LS_MPC] - dt * f_port, v_pc)
         c_pc = a2 / v_pc
@@ -179,8 +187,7 @@ def _settle_line(LP, ls):
     the state the frozen part of the cycle starts from (see the module docstring)."""
     n = int(LP[LP_N])
     v_cell = 0.25 * math.pi * LP[LP_D] ** 2 * LP[LP_L] / n
-    v_dc = LP[LP_VDC] - LP[LP_AV] * ls[LS_Y]
-    v_ch = LP[LP_VCH] + (LP[LP_AG] - LP[LP_AS]) * ls[LS_X]
+    _, v_dc, v_ch = lumped_volumes(LP, ls, 0.0)
     mass = ls[LS_MDC] + ls[LS_MCH]
     for i in range(n):
         mass += ls[NLS_HEAD + i]
@@ -266,5 +273,5 @@ from sim_core.fuel_system import injector as _inj  # noqa: E402
 from sim_core.fuel_system import pump_chamber as _pc  # noqa: E402
 from sim_core.numba_cache import guard as _guard  # noqa: E402
 
-_guard("fuel_line", [line_mass, line_step, _open_window, _settle_line, _close_window, advance_degree],
+_guard("fuel_line", [line_mass, lumped_volumes, line_step, _open_window, _settle_line, _close_window, advance_degree],
        [_dv, _fprop, _pipe, _inj, _pc])

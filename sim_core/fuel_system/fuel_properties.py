@@ -138,15 +138,13 @@ def implicit_orifice_flow(cda, p_a, p_b, rho_a, rho_b, dp_lin, dt, c_a, c_b):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def reservoir_orifice_flow(F, cda, mass, volume, p_res, rho_res, dp_lin, dt):
+def reservoir_orifice_flow(F, cda, mass, volume, p0, rho0, c0, p_res, rho_res, dp_lin, dt):
     """Backward-Euler mass flow [kg/s] out of a liquid volume (``mass`` at ``volume``, the volume already at
-    the step's end) into a reservoir at p_res through C_d·A: ``implicit_orifice_flow`` with the volume's
-    compliance taken as the secant of the equation of state between its pressure before and after the
-    flow (two corrections of the tangent a²/V), since one step of a plunger can compress a small pump
-    chamber by tens of bar, over which a²/V changes by a few per cent."""
-    p0, rho0, a2 = volume_state(F, mass, volume)
-    c = a2 / volume
-    f = implicit_orifice_flow(cda, p0, p_res, rho0, rho_res, dp_lin, dt, c, 0.0)
+    the step's end; p0, rho0, c0 = a²/V its ``volume_state``) into a reservoir at p_res through C_d·A:
+    ``implicit_orifice_flow`` with the volume's compliance taken as the secant of the equation of state
+    between its pressure before and after the flow (two corrections of the tangent c0), since one step of a
+    plunger can compress a small pump chamber by tens of bar, over which a²/V changes by a few per cent."""
+    f = implicit_orifice_flow(cda, p0, p_res, rho0, rho_res, dp_lin, dt, c0, 0.0)
     for _ in range(2):
         if f == 0.0:
             break

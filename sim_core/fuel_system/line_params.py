@@ -16,7 +16,7 @@ import numpy as np
 from sim_core.fuel_system import fuel_line as fl
 from sim_core.fuel_system import fuel_properties as fp
 from sim_core.fuel_system.injector import needle_preload
-from sim_core.fuel_system.pump_chamber import chamber_volume, effective_stroke, plunger_lift, port_area
+from sim_core.fuel_system.pump_chamber import effective_stroke, plunger_lift, port_area
 
 POS = {"gt": 0.0}
 
@@ -206,9 +206,7 @@ class FuelLine:
             if s[fl.LS_NWIN] > n_before:
                 break
             h, _ = plunger_lift(phi + 1.0, p.cam_rise_start_deg, p.cam_rise_deg, p.cam_lift_m)
-            v_pc = chamber_volume(p.chamber_dead_volume_m3, LP[fl.LP_APL], h, LP[fl.LP_AV], s[fl.LS_Y])
-            v_dc = p.delivery_chamber_volume_m3 - LP[fl.LP_AV] * s[fl.LS_Y]
-            v_ch = p.nozzle_chamber_volume_m3 + (LP[fl.LP_AG] - LP[fl.LP_AS]) * s[fl.LS_X]
+            v_pc, v_dc, v_ch = fl.lumped_volumes(LP, s, h)
             rows.append((phi, dm, fp.pressure(LP, s[fl.LS_MCH] / v_ch), fp.pressure(LP, s[fl.LS_MPC] / v_pc),
                          fp.pressure(LP, s[fl.LS_MDC] / v_dc), s[fl.LS_Y], s[fl.LS_X],
                          port_area(h, p.port_closure_lift_m, s_eff, p.port_diameter_m, p.port_count)))

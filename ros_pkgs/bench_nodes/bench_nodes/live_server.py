@@ -38,7 +38,6 @@ from bench_nodes.options import LIVE_PORT
 from bench_wire import topics
 from bench_wire.header import read_header
 
-DEFAULT_PORT = LIVE_PORT
 LIVE_PREFIX = "/live"
 MAX_PENDING_BLOCKS = 64
 NEW_RUN_BLOCKS = 4 * MAX_PENDING_BLOCKS   # a block index this far below the last one sent starts a new run
@@ -213,7 +212,7 @@ class LiveServer:
     serves what its host hands to ``forward``: each topic of ``add_topic`` as a raw channel and, with
     ``flatten``, the block topics of ``FLAT_FIELDS`` also per degree (``Flattener``). See the module doc."""
 
-    def __init__(self, host: str = "127.0.0.1", port: int = DEFAULT_PORT, backlog: int = 4096,
+    def __init__(self, host: str = "127.0.0.1", port: int = LIVE_PORT, backlog: int = 4096,
                  flatten: bool = True, owner: str = "live_view") -> None:
         import foxglove
 

@@ -36,8 +36,9 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from bench_nodes import parameters
-from bench_nodes.live_server import DEFAULT_PORT, LIVE_PREFIX, SERVER_LINE, LiveServer
+from bench_nodes.live_server import LIVE_PREFIX, SERVER_LINE, LiveServer
 from bench_nodes.lockstep import make_executor, take_pending
+from bench_nodes.options import LIVE_PORT
 from bench_nodes.stop_flag import StopFlag
 
 
@@ -72,7 +73,7 @@ class LiveView(Node):
         overrides = [*kwargs.pop("parameter_overrides", []), Parameter("use_sim_time", value=False)]
         super().__init__("live_view", parameter_overrides=overrides, **kwargs)
         declare = functools.partial(parameters.declare, self, read_only=True)
-        declare("port", DEFAULT_PORT, "TCP port of the Foxglove WebSocket server (0: any free port)", min_value=0,
+        declare("port", LIVE_PORT, "TCP port of the Foxglove WebSocket server (0: any free port)", min_value=0,
                 max_value=65535)
         declare("host", "127.0.0.1", "address the server listens on (127.0.0.1: this host only)")
         declare("topics", [""], "topics to serve (empty: every bench topic)")
