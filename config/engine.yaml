@@ -72,7 +72,8 @@ fuel_line:                    # sim_core.fuel_system.line_params.FuelLineParams 
   # helix: calibrated (scripts/calibrate_fuel_line.py, stand-alone line against 60 bar) to the delivery map at the
   # full-load stop (and 8, 10 mm) at 1250 and 1500 rpm (slope 0.20598, zero 2.730), then z0 moved so the engine's
   # full-load fuel matches the map (scripts/fuel_line_steady.py, 2026-12-25, numerics mended, two ports:
-  # 191.10 / 188.33 mg against the map's 189.05 / 189.90 mg; 1522.6 N m, 239.5 kW)
+  # 191.10 / 188.33 mg against the map's 189.05 / 189.90 mg; 1522.6 N m, 239.5 kW; since the spray's gas density is
+  # taken at the needle's first lift: 191.36 / 188.63 mg, 1522.8 N m, 239.7 kW)
   zero_delivery_rack_mm: 2.57  # the engine's line delivers ~1.5 % less than stand-alone against 60 bar (its
   # prechamber rises from 18 to 117 bar over an injection); 4.59 before issue 11's engine, 4.0 with the old
   # numerics, 3.465 with one lumped 5 mm port

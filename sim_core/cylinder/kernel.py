@@ -334,7 +334,9 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i0, man_e0, dp_i, dp_
             # ---- injection over the sub-step (exact cumulative half-sine), enters the prechamber liquid pool
             th1 = th_a + phi1 - phi_a
             if dm_line > 0.0:
-                if j == 0 and ls[fl.LS_CM] == dm_line:     # first mass of this injection
+                if j == 0 and ls[fl.LS_RHOG] < 0.0 and ls[fl.LS_CSTART] >= 0.0:
+                    # start of injection (the needle's first lift in the window, not the sac's dribble
+                    # when the window opens): the gas density of Hiroyasu's SMD, the pools' Mi from here
                     ls[fl.LS_RHOG] = (st[S_MP] + st[S_MP + 1] + st[S_MP + 2] + st[S_MP + 3]) / P[P_VPRE]
                     st[S_MIP] = st[S_LIQP]
                     st[S_MIM] = st[S_LIQM]
@@ -523,7 +525,7 @@ def run_block(P, FP, st, theta0, n_deg, offset, omega, man_i0, man_e0, dp_i, dp_
             st[S_LIQM] = st[S_PREPM] = st[S_LIQP] = st[S_PREPP] = 0.0
             st[S_MIM] = st[S_MIP] = 0.0
             out[O_LIQM, d] = out[O_PREPM, d] = out[O_LIQP, d] = out[O_PREPP, d] = 0.0
-        if moc and ls[fl.LS_CLOSED] > 0.0 and ls[fl.LS_COPEN] > 0.0:
+        if moc and ls[fl.LS_CLOSED] > 0.0 and ls[fl.LS_COPEN] > 0.0 and ls[fl.LS_RHOG] > 0.0:
             _spray_k1(P, st, ls[fl.LS_CDPT] / ls[fl.LS_COPEN], ls[fl.LS_CM], ls[fl.LS_RHOG])
         if phi_b >= 720.0:
             st[S_BURNC] = 0.0

@@ -172,6 +172,7 @@ def _open_window(LP, ls, phi):
     ls[LS_CM] = 0.0
     ls[LS_CSTART] = -1.0
     ls[LS_CEND] = -1.0
+    ls[LS_RHOG] = -1.0    # the spray's gas density: set by the cylinder at the needle's first lift
     ls[LS_CDPT] = 0.0
     ls[LS_COPEN] = 0.0
     ls[LS_CPEAK] = 0.0

@@ -46,6 +46,25 @@ def test_cylinders_receive_what_their_lines_inject_and_mass_closes(moc_run):
         assert all(math.isfinite(c[f"injection_mg_c{i}"]) for i in range(1, 7))
 
 
+def test_the_spray_takes_the_prechamber_density_at_the_needles_first_lift(moc_run):
+    """Hiroyasu's SMD (MODEL.md 5) uses the gas density at the start of injection: the needle's first lift,
+    not the sac's 4e-4 mg dribble when the line's window opens at 135 deg, where the prechamber gas is half
+    as dense (it took that density until 2026-12-25, which raised the line's K1 by ~19 %)."""
+    plant, _ = moc_run
+    blocks = plant.recorded_blocks()
+    for i, cyl in enumerate(plant.c.cylinders):
+        recs = [b.cylinders[i] for b in blocks]
+        phi = np.concatenate([r.crank_angle_deg for r in recs]) % 720.0
+        rho = (np.concatenate([r.pre_mass_kg.sum(axis=1) for r in recs])
+               / np.concatenate([r.pre_v_m3 for r in recs]))
+        start = cyl.injection_log[-1]["start_deg"]
+        at_lift = rho[np.flatnonzero(phi == math.floor(start))]     # state at the start of that degree
+        at_window = rho[np.flatnonzero(phi == 135.0)]
+        assert len(at_lift) == 1 and len(at_window) == 1
+        assert cyl._ls[fl.LS_RHOG] == pytest.approx(float(at_lift[0]), rel=1e-12)
+        assert cyl._ls[fl.LS_RHOG] > 1.5 * float(at_window[0])
+
+
 def test_moc_run_is_bit_identical_when_repeated(moc_run):
     plant, injected = moc_run
     plant2, injected2 = _run()
@@ -64,8 +83,9 @@ def test_table1_and_the_maps_full_load_fuel_with_the_injection_line(moc_full_loa
     """Issue 16: with the line, Table 1 stays met (1520 +- 45 N m at 1250 rpm, 236 +- 7 kW at 1500 rpm) and the
     full-load fuel per stroke matches the delivery map's within 3 % where the map was fitted. Calibration:
     fuel_line.zero_delivery_rack_mm was moved to the map's full-load fuel at these two speeds (docs/validation.md:
-    191.10 / 188.33 mg against the map's 189.05 / 189.90 mg; 1522.6 N m, 239.5 kW, 2026-12-25 after the line's
-    numerics were mended and its two ports replaced the lumped one). Nothing checked it before 2026-12-25:
+    191.36 / 188.63 mg against the map's 189.05 / 189.90 mg; 1522.8 N m, 239.7 kW since the spray's gas density is
+    taken at the needle's first lift (2026-12-25, later); 1522.6 N m, 239.5 kW after the line's numerics were mended and
+    its two ports replaced the lumped one, 2026-12-25). Nothing checked it before 2026-12-25:
     from the merge of issue 11's engine on, the line delivered 180 mg (1423 N m) while the docs said met."""
     r1250, r1500 = moc_full_load[1250], moc_full_load[1500]
     assert r1250.converged and r1500.converged
@@ -75,8 +95,8 @@ def test_table1_and_the_maps_full_load_fuel_with_the_injection_line(moc_full_loa
     stop = r1250.loaded.engine.governor.full_load_stop_mm
     for rpm, r in moc_full_load.items():
         assert r.last["fuel_mg_per_cyl"] == pytest.approx(pump.delivery_kg(stop, rpm) * 1e6, rel=0.03)
-    assert r1250.last["torque_nm"] == pytest.approx(1522.6, abs=1.0)
-    assert r1500.last["power_kw"] == pytest.approx(239.5, abs=0.2)
+    assert r1250.last["torque_nm"] == pytest.approx(1522.8, abs=1.0)
+    assert r1500.last["power_kw"] == pytest.approx(239.7, abs=0.2)
 
 
 @pytest.mark.validation
