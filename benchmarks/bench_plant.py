@@ -2,8 +2,10 @@
 
 Prints milliseconds of compute per engine cycle and the ratio to real time (one cycle at 1500 rpm lasts
 80 ms) for K = 1, 10, 60 and 720 (--blocks), with the delivery map or the injection line
-(--fuel-models map moc: both in the same run, and their ratio).  No assertions.
-Usage: python benchmarks/bench_plant.py [--cycles N]
+(--fuel-models map moc: both in the same run, and their ratio); with --substeps instead the cylinders'
+integration sub-steps per cylinder-cycle and the kernel's time per sub-step (--set key=value: a config change,
+e.g. cylinder.min_substeps_combustion=2).  No assertions.
+Usage: python benchmarks/bench_plant.py [--cycles N] [--blocks K ...] [--substeps [--set KEY=VALUE ...]]
 """
 from __future__ import annotations
 
@@ -22,10 +24,10 @@ SPEED_RPM = 1500.0
 CYCLE_MS = 60.0 / SPEED_RPM * 2 * 1e3   # real time of one engine cycle
 
 
-def _plant(block_deg: int, fuel_model: str):
+def _plant(block_deg: int, fuel_model: str, sets: tuple[str, ...] = ()):
     loaded = load_scenario(Path(__file__).resolve().parent.parent / "config/scenarios/steady.yaml",
                            [f"speed_rpm={SPEED_RPM}", "load_pct=75", f"block_deg={block_deg}", "record_cycles=1",
-                            f"fuel_pump.model={fuel_model}"])
+                            f"fuel_pump.model={fuel_model}", *sets])
     plant = build_plant(loaded.engine, loaded.scenario)
     plant.c.dyno.hold_speed(SPEED_RPM * 3.141592653589793 / 30.0)
     return plant
@@ -99,6 +101,31 @@ def breakdown(block_deg: int, cycles: int, warm: int = 2) -> dict[str, float]:
     return out
 
 
+def substeps(block_deg: int, cycles: int, sets: tuple[str, ...] = (), warm: int = 2) -> tuple[float, float]:
+    """Integration sub-steps per cylinder-cycle (``Cylinder.substeps_last_block`` summed) and the kernel's wall
+    time per sub-step [us], map model, ``sets`` applied to the config."""
+    from sim_core.cylinder import kernel
+
+    plant = _plant(block_deg, "map", sets)
+    plant.run_cycles(warm)
+    f, spent, n_sub = kernel.run_block, [0.0], 0
+
+    def timed(*a, **kw):
+        t0 = time.perf_counter()
+        try:
+            return f(*a, **kw)
+        finally:
+            spent[0] += time.perf_counter() - t0
+    kernel.run_block = timed
+    try:
+        for _ in range(cycles * 720 // block_deg):
+            plant.step()
+            n_sub += sum(c.substeps_last_block for c in plant.c.cylinders)
+    finally:
+        kernel.run_block = f
+    return n_sub / (6 * cycles), spent[0] * 1e6 / max(n_sub, 1)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--cycles", type=int, default=10)
@@ -108,7 +135,16 @@ def main() -> None:
                     help="block sizes to time (deg)")
     ap.add_argument("--fuel-models", nargs="+", default=("map",), choices=("map", "moc"),
                     help="fuel_pump.model(s) to time (both: also their ratio, same run)")
+    ap.add_argument("--substeps", action="store_true", help="sub-steps per cylinder-cycle and time per sub-step")
+    ap.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                    help="--substeps: a config change (repeatable)")
     args = ap.parse_args()
+    if args.substeps:
+        for k in args.blocks:
+            n, us = substeps(k, args.cycles, tuple(args.sets), args.warm)
+            print(f"K = {k:3d} deg{' ' + ' '.join(args.sets) if args.sets else ''}: {n:7.0f} sub-steps per "
+                  f"cylinder-cycle, kernel {us:6.3f} us per sub-step, {n * us * 1e-3:6.3f} ms per cylinder-cycle")
+        return
     print(f"in-process plant at {SPEED_RPM:.0f} rpm (real time: {CYCLE_MS:.0f} ms per engine cycle; "
           f"best of {args.repeats} x {args.cycles} cycles after {args.warm} warm-up, one process)")
     for k in args.blocks:
