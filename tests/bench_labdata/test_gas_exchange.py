@@ -36,10 +36,10 @@ def _trapped(e, m_evo, sel=slice(None)):
                                         m_evo, e["y_evo"], e["geom"], valves, e["speed_rpm"], lin)
 
 
-@pytest.mark.xfail(strict=True, reason="the analysis reads 2.2 % high (K = 1: 1.7 %) since the block coupling "
-                   "makes the cylinders see the manifold pressures the air path records (docs/components.md); its "
-                   "0.03 % before came from the coupling lag (at K = 1 without the corrections it was 1.95 % high): "
-                   "the bias is the analysis's own, open, the bound is not widened")
+@pytest.mark.xfail(strict=True, reason="the analysis reads 2.2 % high (K = 1: 1.7 %): its one-zone temperature "
+                   "where the main chamber holds ~100 mg at the overlap, and the exhaust stroke's 8-11 mbar valve "
+                   "drop, where 1 mbar is 10 % of the flow (docs/labdata.md, 'Check against the plant'); the "
+                   "0.5 % bound is not widened")
 def test_the_plants_trapped_mass_from_its_pressures(exchange):
     got = _trapped(exchange, exchange["m_evo"])
     print(f"\ntrapped mass {got * 1e6:.1f} mg, plant {exchange['m_ivc'] * 1e6:.1f} mg "
