@@ -258,9 +258,12 @@ cylinder:                     # sim_core.cylinder.cylinder.CylinderSettings
   flow_linear_fraction: 0.01  # restriction flow linear in dp below 1 % of the upstream pressure
   throat_flux_limiter: true   # implicit damping of the throat flow only where the explicit step would be unstable
   # valve overlap (issue 11: two valves each, the limiter alone throttled the scavenging through-flow, AFR 20
-  # instead of 25 at the nominal point): sub-steps up to stiffness 4 x stability_factor there; 4 agrees with
-  # 4 sub-steps per degree everywhere within 0.1 in AFR and 0.001 in indicated efficiency
-  overlap_limiter_allowance: 4.0
+  # instead of 25 at the nominal point): sub-steps that keep the step's stiffness below 1 x stability_factor
+  # there, so the limiter (which acts above it) never does. 4 (until 2026-12-25) let it act on stiffness 1..4:
+  # a saw-tooth of up to 20 mbar in the overlap pressure and at 40 % load AFR 32.5, T/C 15 915 rpm against
+  # 34.3, 16 448 with >= 4 sub-steps per degree (1: 34.3, 16 440; nominal point within 0.2 in AFR);
+  # test_cylinder.py::test_overlap_substeps_are_converged. Costs 40 % more sub-steps (1694 -> 2373 a cylinder-cycle)
+  overlap_limiter_allowance: 1.0
   # block coupling (docs/components.md): the manifold pressures extrapolated from the air path's last two
   # samples over the first 10 deg of a block, then held; with turbocharger.flow_prediction K = 10 is within
   # 0.1 % of K = 1 (docs/validation.md, "Block size"); chosen for K <= 10, longer horizons over-extrapolate

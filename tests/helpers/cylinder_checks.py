@@ -45,6 +45,9 @@ def closure(rec: CylinderOutput, i0: int, i1: int) -> dict:
     fuel_res = inj - fb_m - fb_p - exhausted - (fuel_pool1 - fuel_pool0)
     return {"fuel_unburned_exhausted_kg": exhausted,"mass_residual_kg": mass_res, "mass_throughput_kg": m_in + max(m1, m0),
             "main_energy_residual_j": res_m, "pre_energy_residual_j": res_p,
+            "energy_throughput_j": float(sum(np.abs(a[sl]).sum() for a in (
+                rec.intake_enthalpy_j, rec.exhaust_enthalpy_j, rec.throat_enthalpy_j, rec.main_heat_j,
+                rec.pre_heat_j, rec.work_j))),
             "fuel_energy_j": thermo.LHV_J_PER_KG * inj, "fuel_residual_kg": fuel_res,
             "work_j": w, "heat_main_j": q_m, "heat_pre_j": q_p, "fuel_injected_kg": inj,
             "fuel_burned_main_kg": fb_m, "fuel_burned_pre_kg": fb_p}

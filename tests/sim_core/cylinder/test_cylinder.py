@@ -62,9 +62,12 @@ def test_cycle_mass_and_first_law_closure(which, request):
     rec = request.getfixturevalue(which)
     c = closure(rec, *LAST)
     assert abs(c["mass_residual_kg"]) < 1e-13 * c["mass_throughput_kg"]     # measured <= 8.4e-16
-    # docs/validation.md: first law of each chamber ~1e-15 of the fuel energy (measured: fired 3e-16 main,
-    # 8e-17 prechamber; motored, no fuel, 2.6e-13 J): asserted 1e-14 of it (10x margin) + 1e-12 J
-    bound = 1e-14 * c["fuel_energy_j"] + 1e-12
+    # docs/validation.md: the first law of each chamber closes to round-off of the energies it sums: the fuel's
+    # and the flows', heat's and work's per degree (measured: fired 2.3e-16 of them main, 6e-18 prechamber;
+    # motored 2.5e-16): asserted 3e-15 of them (>10x margin). Until 2026-12-25 the bound was 1e-14 of the fuel
+    # energy + 1e-12 J, which left the motored cycle (no fuel) a fixed 1e-12 J: 4x its 2.6e-13 J then, and
+    # 1.6e-12 J once the valve overlap took 40 % more sub-steps
+    bound = 3e-15 * (c["fuel_energy_j"] + c["energy_throughput_j"])
     assert abs(c["main_energy_residual_j"]) < bound
     assert abs(c["pre_energy_residual_j"]) < bound
     assert abs(c["fuel_residual_kg"]) < 1e-15
@@ -192,3 +195,27 @@ def test_combustion_substeps_are_converged(fired, params):
     thr_a = fired.throat_mass_kg[sl].sum(axis=1)[burning]
     thr_b = ref.throat_mass_kg[sl].sum(axis=1)[burning]
     assert np.abs(thr_a - thr_b).max() < 0.03 * np.abs(thr_b).max()
+
+
+LIGHT = dict(speed_rpm=1180.0, intake=(1.07e5, 315.0, None), exhaust=(1.08e5, 650.0, None),
+             fuel_mass_kg=85e-6, start_deg=158.0, duration_deg=14.0, mean_dp_pa=5e6)   # ~40 % load
+
+
+@pytest.mark.validation
+def test_overlap_substeps_are_converged(params):
+    """In the valve overlap at light load (the main chamber small, both valves open, the manifolds 10 mbar
+    apart) the configured sub-steps (``cylinder.overlap_limiter_allowance``) give the through-flow and the
+    pressure trace of at least 4 sub-steps per degree everywhere: the flux limiter, which acts only above the
+    stability factor, does not throttle the flows there. With the allowance at 4 (until 2026-12-25): 4.1 %
+    more intake flow and a saw-tooth of 20 mbar in the cylinder pressure."""
+    st = params.settings
+    fine = dataclasses.replace(params, settings=dataclasses.replace(st, min_substeps_per_deg=4))
+    got, ref = (run_fixed(p, n_cycles=3, **LIGHT, block_deg=90)[0] for p in (params, fine))
+    sl = slice(LAST[0] + 1, LAST[1] + 1)
+    for flow in ("intake_mass_kg", "exhaust_mass_kg"):
+        assert getattr(got, flow)[sl].sum() == pytest.approx(getattr(ref, flow)[sl].sum(), rel=5e-4), flow
+    phi = got.crank_angle_deg[sl] % 720.0
+    overlap = (phi >= params.geometry.ivo_deg) & (phi <= params.geometry.evc_deg)
+    p, p_ref = got.main_p_pa[sl][overlap], ref.main_p_pa[sl][overlap]
+    assert np.abs(p - p_ref).max() < 100.0                         # Pa: 1 mbar
+    assert np.abs(np.diff(p, 2)).max() < 2.0 * np.abs(np.diff(p_ref, 2)).max() + 10.0
