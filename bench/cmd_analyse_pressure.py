@@ -15,7 +15,8 @@ HELP = "heat release, MFB, imep and second-law terms per cycle from measured cyl
 
 COLUMNS = (("cycle", "cycle", "{:6d}"), ("imep_bar", "imep", "{:7.3f}"), ("pmax_bar", "pmax", "{:7.2f}"),
            ("pmax_angle_deg", "@deg", "{:6.1f}"), ("mfb10_deg", "MFB10", "{:6.2f}"), ("mfb50_deg", "MFB50", "{:6.2f}"),
-           ("mfb90_deg", "MFB90", "{:6.2f}"), ("burned_fuel_mg", "fuel mg", "{:8.2f}"), ("t_max_k", "Tmax K", "{:7.0f}"),
+           ("mfb90_deg", "MFB90", "{:6.2f}"), ("trapped_mass_mg", "trap mg", "{:8.1f}"),
+           ("burned_fuel_mg", "fuel mg", "{:8.2f}"), ("t_max_k", "Tmax K", "{:7.0f}"),
            ("work_pct", "work%", "{:6.2f}"), ("heat_loss_availability_pct", "heat%", "{:6.2f}"),
            ("irreversibility_pct", "irrev%", "{:6.2f}"), ("combustion_irreversibility_estimate_pct", "comb%", "{:6.2f}"))
 
@@ -44,10 +45,23 @@ def run(args) -> int:
                             args.filter_deg, args.peg_bar, args.tdc_offset_deg)
     for name, rows in summary["channels"].items():
         print(f"{name} ({'with' if rows[0]['prechamber_pressure'] else 'without'} prechamber pressure; trapped mass: "
-              f"{rows[0]['trapped_mass_method'].replace('_', ' ')}; angles deg after firing TDC; % of burned fuel "
-              f"availability)")
+              f"{_methods(rows)}; angles deg after firing TDC; % of burned fuel availability)")
         print(" ".join(f"{h:>7s}" for _, h, _ in COLUMNS))
         for r in rows:
             print(" ".join(fmt.format(r[k]).rjust(7) for k, _, fmt in COLUMNS))
+        failed = [r for r in rows if r.get("gas_exchange_error")]
+        if failed:
+            print(f"bench analyse-pressure: {name}: cycles {', '.join(str(r['cycle']) for r in failed)} take the "
+                  f"air-flow trapped mass: {failed[0]['gas_exchange_error']}", file=sys.stderr)
     print(f"bench analyse-pressure: {out / 'pressure_analysis.json'}", file=sys.stderr)
     return 0
+
+
+def _methods(rows) -> str:
+    """The trapped-mass methods of a channel's rows: one name, or each with its number of cycles."""
+    from collections import Counter
+
+    counts = Counter(r["trapped_mass_method"] for r in rows)
+    if len(counts) == 1:
+        return next(iter(counts)).replace("_", " ")
+    return ", ".join(f"{k.replace('_', ' ')} {n} cycles" for k, n in counts.items())

@@ -39,14 +39,12 @@ import numpy as np
 from bench_labdata import units
 from bench_labdata.channels import CrankChannel, Measurement, TimeChannel
 from bench_labdata.errors import LabDataError
-from bench_labdata.gas_exchange import PORT_NAMES
 from sim_core.config import read_yaml
 from sim_core.measures.daq_channels import CRANK_NAMES, TIME_NAMES, TIME_UNITS
 
-# crank-angle channels: the DAQ's chamber pressures, and (lab files only) each cylinder's intake and exhaust
-# port pressure on its crank angle, for the gas-exchange analysis of `bench analyse-pressure`
-CRANK_BENCH_NAMES = CRANK_NAMES + PORT_NAMES
-BENCH_UNITS = {**dict(zip(TIME_NAMES, TIME_UNITS)), **{n: "bar" for n in CRANK_BENCH_NAMES}}
+# crank-angle channels: the DAQ's chamber pressures and each cylinder's intake and exhaust port pressure on
+# its crank angle (for the gas-exchange analysis of `bench analyse-pressure`)
+BENCH_UNITS = {**dict(zip(TIME_NAMES, TIME_UNITS)), **{n: "bar" for n in CRANK_NAMES}}
 CHANNEL_KEYS = {"bench", "cylinder", "chamber", "unit", "gain", "offset", "delay_s", "comment"}
 CRANK_KEYS = {"tdc_deg", "cycle_offset", "tdc_fit", "tdc_fit_window_deg", "tdc_fit_max_deg"}
 TIME_KEYS = {"align", "channel", "max_shift_s", "trigger_level"}
@@ -206,7 +204,7 @@ def apply_map(cmap: ChannelMap, lab: Measurement, bench: Measurement | None = No
         if target is None:
             raise LabDataError(f"{where}: bench channel {s.bench!r} has no known unit")
         values = units.convert(s.gain * np.asarray(ch.values, dtype=float) + s.offset, unit, target, where)
-        is_crank = s.bench in CRANK_BENCH_NAMES
+        is_crank = s.bench in CRANK_NAMES
         if is_crank != isinstance(ch, CrankChannel):
             kind = "crank-angle" if is_crank else "time"
             raise LabDataError(f"{where}: bench channel {s.bench} is a {kind} channel, the lab channel is not")

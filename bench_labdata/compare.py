@@ -204,6 +204,10 @@ def compare(bench: Measurement, lab_raw: Measurement, cmap: ChannelMap, toleranc
     """The comparison in memory: (Result, overlay data for the report)."""
     lab = apply_map(cmap, lab_raw, bench)
     for name in lab.names():
+        if name.endswith(("_intake_p", "_exhaust_p")):
+            raise LabDataError(f"channel {name!r}: a port pressure (mapped by {cmap.path}); bench compare compares "
+                               f"the chamber pressures and the time channels, the port pressures are for the "
+                               f"gas-exchange analysis of `bench analyse-pressure`")
         if name not in bench.time and name not in bench.crank:
             raise LabDataError(f"channel {name!r}: mapped by {cmap.path} but not in the bench record {bench.source} "
                                f"(it has {', '.join(bench.names()[:20])}...)")

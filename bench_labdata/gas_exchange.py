@@ -27,10 +27,7 @@ import math
 
 import numpy as np
 
-from bench_labdata.errors import LabDataError
-
-PORT_NAMES = tuple(f"cyl{i}_{port}_p" for i in range(1, 7) for port in ("intake", "exhaust"))
-
+from bench_labdata.errors import GasExchangeError, LabDataError
 
 @functools.lru_cache(maxsize=8)
 def valve_setup(engine_file=None):
@@ -93,6 +90,6 @@ def trapped_mass_kg(phi_deg, p_cyl_pa, p_intake_pa, p_exhaust_pa, t_intake_k: fl
         f_out = restriction_flow(a_e, p, t, r_cyl, g, pe, t_exhaust_k, r_cyl, g_exh, linear_fraction)
         m += (f_in - f_out) * (phi[k + 1] - phi[k]) * s_per_deg
         if not m > 0.0:
-            raise LabDataError(f"gas-exchange analysis: the cylinder mass fell to {m * 1e6:.1f} mg at "
+            raise GasExchangeError(f"gas-exchange analysis: the cylinder mass fell to {m * 1e6:.1f} mg at "
                                f"{a:.1f} degCA (inconsistent port and cylinder pressures?)")
     return m

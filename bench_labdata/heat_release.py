@@ -5,7 +5,8 @@ Closed system from IVC to EVO: the gas of both chambers (main, volume V_m(φ) of
 prechamber V_p when its pressure is given; without it the main pressure stands for both), with one mean
 temperature T = (p_m V_m + p_p V_p) / (m R(Y)). Trapped mass m at IVC, unless given: by the gas-exchange
 analysis of bench_labdata.gas_exchange when the cylinder's intake and exhaust port pressures are measured
-(iterated with this closed part for the mass at EVO); otherwise fresh air per cylinder and cycle (measured
+(iterated with this closed part for the mass at EVO; a cycle whose pressures it cannot integrate falls back to
+the air flow, saying so); otherwise fresh air per cylinder and cycle (measured
 air flow / (n_cyl N/120)) + residual gas p V / (R T_exh) at EVC (the exhaust manifold temperature), which
 ignores the air blown through in the valve overlap and overstates m on a scavenged engine. Species masses
 start as air and change as fuel burns by the stoichiometry of sim_core.properties.thermo (C12H26), which
@@ -35,7 +36,7 @@ import numpy as np
 
 from bench_labdata import pressure
 from bench_labdata.channels import CrankChannel
-from bench_labdata.errors import LabDataError
+from bench_labdata.errors import GasExchangeError, LabDataError
 
 TDC_DEG = 180.0
 
@@ -132,7 +133,7 @@ def _gas_exchange_mass(ge: GasExchange, cond: Conditions, geom, m0: float, close
         m0 = m1
         if converged:
             return m0
-    raise LabDataError(f"pressure analysis: the gas-exchange trapped mass did not converge (last {m0 * 1e6:.1f} mg)")
+    raise GasExchangeError(f"gas-exchange analysis: the trapped mass did not converge (last {m0 * 1e6:.1f} mg)")
 
 
 def _wall_heat_w(p_m, p_p, t, y, phi, geom, ht, omega, radiating: bool, with_pre: bool) -> float:
@@ -192,7 +193,8 @@ def _first_law(phi, pm, pp, vm, vp, m0, geom, ht, omega, rad_from_deg, with_pre)
 def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_bar=None, engine_file=None,
                   gas_exchange: GasExchange | None = None) -> dict:
     """The analysis of one cycle (phi in [0, 720) at 1 degCA, pressures in bar); with ``gas_exchange`` (and
-    no given trapped mass) the trapped mass comes from the gas-exchange analysis."""
+    no given trapped mass) the trapped mass comes from the gas-exchange analysis, or, where this cycle's
+    pressures defeat it (GasExchangeError), from the air flow, the row's ``gas_exchange_error`` saying why."""
     from sim_core.properties import thermo
     from sim_core.second_law.terms import (
         DeadState,
@@ -218,16 +220,26 @@ def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_b
     evc_p = float(np.interp(geom.evc_deg, phi, pm_all))
     omega = cond.speed_rpm * math.pi / 30.0
     with_pre = geom.prechamber_volume_m3 > 0.0     # its walls lose heat whether or not its pressure is measured
-    if cond.trapped_mass_kg is not None or gas_exchange is None:
-        m0, method = trapped_mass_kg(cond, geom, evc_p), ("given" if cond.trapped_mass_kg is not None else "air_flow")
-    else:
+    method, gas_exchange_error = None, None
+    if cond.trapped_mass_kg is None and gas_exchange is not None:
         from sim_core.cylinder.cylinder import AIR_Y
 
         t_in = cond.intake_t_k if cond.intake_t_k is not None else 300.0
         guess = pm[0] * (vm[0] + vp[0]) / (thermo.mix_r(AIR_Y) * t_in)     # start: the charge at intake temperature
-        m0 = _gas_exchange_mass(gas_exchange, cond, geom, guess, lambda m: _first_law(
-            ph, pm, pp, vm, vp, m, geom, ht, omega, np.inf, with_pre)[3][-1], engine_file, peg_shift)
-        method = "gas_exchange"
+        try:
+            m0 = _gas_exchange_mass(gas_exchange, cond, geom, guess, lambda m: _first_law(
+                ph, pm, pp, vm, vp, m, geom, ht, omega, np.inf, with_pre)[3][-1], engine_file, peg_shift)
+            method = "gas_exchange"
+        except GasExchangeError as e:     # this cycle's pressures: the air-flow estimate, saying why
+            gas_exchange_error = str(e)
+    if method is None:
+        try:
+            m0 = trapped_mass_kg(cond, geom, evc_p)
+        except LabDataError as e:
+            if gas_exchange_error is None:
+                raise
+            raise LabDataError(f"{gas_exchange_error}; the air-flow estimate instead: {e}") from e
+        method = "given" if cond.trapped_mass_kg is not None else "air_flow"
     dm, qw, t, masses = _first_law(ph, pm, pp, vm, vp, m0, geom, ht, omega, np.inf, with_pre)
     mfb1 = _mfb(ph, np.cumsum(dm), (0.01,))["mfb1_deg"] + TDC_DEG
     dm, qw, t, masses = _first_law(ph, pm, pp, vm, vp, m0, geom, ht, omega, mfb1, with_pre)
@@ -246,6 +258,7 @@ def analyse_cycle(phi, p_main_bar, cond: Conditions, geom=None, ht=None, p_pre_b
     i_total = a_fuel + float(a_charge[0] - a_charge[1]) - work - a_heat
     pct = (lambda x: 100.0 * x / a_fuel) if a_fuel > 0 else (lambda x: float("nan"))
     return {**metrics, **_mfb(ph, cum), "trapped_mass_mg": m0 * 1e6, "trapped_mass_method": method,
+            "gas_exchange_error": gas_exchange_error,
             "burned_fuel_mg": burned * 1e6,
             "heat_release_j": burned * thermo.LHV_J_PER_KG, "wall_heat_j": float(qw.sum()),
             "closed_work_j": work, "t_max_k": float(t.max()), "t_max_angle_deg": float(ph[int(np.argmax(t))] - TDC_DEG),
@@ -269,12 +282,19 @@ def gas_exchange_of(main: CrankChannel, intake: CrankChannel, exhaust: CrankChan
     to IVC, the port pressures interpolated onto the cylinder's angles. Cycle c − 1 not complete in all
     three channels (``cycles``): cycle c's own exhaust and intake strokes stand for it (steady running)."""
     prev = c - 1 if c - 1 in cycles else c
+    return gas_exchange_between([ch.of_cycle(prev) for ch in (main, intake, exhaust)],
+                                [ch.of_cycle(c) for ch in (main, intake, exhaust)], geom)
+
+
+def gas_exchange_between(before, cycle, geom) -> GasExchange:
+    """``GasExchange`` from EVO of ``before`` to IVC of ``cycle``, each [(phi, p_bar) of the cylinder, its intake
+    port, its exhaust port] over one cycle (phi in [0, 720)); the ports interpolated onto the cylinder's angles."""
     parts = []
-    for cyc, keep, shift in ((prev, lambda a: a >= geom.evo_deg, -720.0), (c, lambda a: a <= geom.ivc_deg, 0.0)):
-        phi, p = main.of_cycle(cyc)
+    for (main, intake, exhaust), keep, shift in ((before, lambda a: a >= geom.evo_deg, -720.0),
+                                                 (cycle, lambda a: a <= geom.ivc_deg, 0.0)):
+        phi, p = main
         sel = keep(phi)
-        parts.append((phi[sel] + shift, p[sel], np.interp(phi[sel], *intake.of_cycle(cyc)),
-                      np.interp(phi[sel], *exhaust.of_cycle(cyc))))
+        parts.append((phi[sel] + shift, p[sel], np.interp(phi[sel], *intake), np.interp(phi[sel], *exhaust)))
     return GasExchange(*(np.concatenate([a[j] for a in parts]) for j in range(4)))
 
 

@@ -3,8 +3,9 @@
 receives /daq/crank and /daq/time (live, or from a replayed lab bag).
 
 The stream is the DAQ node's contract (docs/daq.md): crank-angle channels on the *engine* crank angle, time
-channels on sim time. Channels are taken by their bench names (``cyl<i>_main_p``, ``cyl<i>_pre_p``;
-``speed_rpm``, ``air_flow_kg_s``, ``exhaust_manifold_t_k``) and converted to the bench units by pint; a
+channels on sim time. Channels are taken by their bench names (``cyl<i>_main_p``, ``cyl<i>_pre_p``, the port
+pressures ``cyl<i>_intake_p``, ``cyl<i>_exhaust_p``; ``speed_rpm``, ``air_flow_kg_s``, ``exhaust_manifold_t_k``,
+``intake_manifold_t_k``) and converted to the bench units by pint; a
 channel map (config/labdata/*.yaml) renames lab channels and applies their unit, gain and offset first (its
 crank-angle reference and time alignment are not used: the stream is already on the engine's axes).
 
@@ -14,7 +15,10 @@ samples (the file analysis's rule), once a sample of a later cycle has arrived a
 reached its end, or at ``finish``. Its conditions are given (speed, trapped mass) or the means of the time
 channels over the cycle's own sim-time window (the stamps of its first and last DAQ block); so the result
 depends on the data only, never on how the two topics' messages interleave on arrival. (The file analysis
-takes the means of the whole record: the same in steady running.)
+takes the means of the whole record: the same in steady running.) With the cylinder's port pressures the
+trapped mass comes from the gas exchange (bench_labdata.gas_exchange), from EVO of the cycle before (its
+samples are kept for that) or, for the first cycle, from the cycle's own exhaust and intake strokes, as the
+file analysis does when the cycle before is not complete.
 """
 from __future__ import annotations
 
@@ -26,9 +30,10 @@ from bench_labdata import pressure, units
 from bench_labdata.align import FULL_CYCLE
 from bench_labdata.bag_io import cylinder_angle
 from bench_labdata.channel_map import BENCH_UNITS, ChannelMap
-from bench_labdata.heat_release import Conditions, analyse_cycle_pair, heat_params
+from bench_labdata.heat_release import Conditions, analyse_cycle_pair, gas_exchange_between, heat_params
 
-CONDITION_CHANNELS = ("speed_rpm", "air_flow_kg_s", "exhaust_manifold_t_k")
+CONDITION_CHANNELS = ("speed_rpm", "air_flow_kg_s", "exhaust_manifold_t_k", "intake_manifold_t_k")
+PORTS = ("intake", "exhaust")
 
 
 @dataclass
@@ -74,6 +79,7 @@ class PressureStream:
         self._time: dict[str, list] = {n: [] for n in CONDITION_CHANNELS}   # name -> [(time_s, values)]
         self._time_reached_s = -np.inf
         self._traces: dict[str, _Trace] = {}
+        self._last: dict[str, tuple[int, list]] = {}   # main channel -> (cycle, its traces with the ports')
 
     # --- input -------------------------------------------------------------------------------------
     def _bench(self, name: str, unit: str, values) -> tuple[str, np.ndarray]:
@@ -106,7 +112,7 @@ class PressureStream:
         engine_deg = np.asarray(engine_deg, dtype=float)
         for name, unit, v in zip(names, unit_names, np.asarray(values, dtype=float)):
             bench, v = self._bench(name, unit, v)
-            if _is_pressure(bench):
+            if _is_crank_channel(bench):
                 self._traces.setdefault(bench, _Trace(int(bench[3]))).add(engine_deg, v, stamp_s)
         return self._analyse(last=False)
 
@@ -127,7 +133,8 @@ class PressureStream:
             raise ValueError(f"pressure analysis: no engine speed for {t0:.4f}..{t1:.4f} s (no speed_rpm on "
                              f"/daq/time and no speed_rpm given)")
         return Conditions(speed, self.trapped_mass_kg, self._mean("air_flow_kg_s", t0, t1),
-                          self._mean("exhaust_manifold_t_k", t0, t1), self.filter_deg, self.peg_bar)
+                          self._mean("exhaust_manifold_t_k", t0, t1), self.filter_deg, self.peg_bar,
+                          self._mean("intake_manifold_t_k", t0, t1))
 
     def _ready(self, main: _Trace) -> list[int]:
         c, _phi, _v, t = main.arrays()
@@ -144,20 +151,34 @@ class PressureStream:
             if not cycles:
                 continue
             taken = main.take(cycles)
-            pre_trace = self._traces.get(name.replace("_main_", "_pre_"))
-            pre_cycles = pre_trace.take(cycles) if pre_trace is not None else {}
+            pre, *ports = (self._take(name.replace("_main_", f"_{k}_"), cycles) for k in ("pre",) + PORTS)
             for c, (phi, p, t0, t1) in taken.items():
                 if len(phi) < FULL_CYCLE * 720:
                     continue
-                pre = pre_cycles.get(c)
-                pre = None if pre is None or len(pre[0]) < FULL_CYCLE * 720 else pre[:2]
                 cond = self.conditions(t0, t1)
-                row = analyse_cycle_pair(phi, p, pre, cond, self.geom, self.ht)
+                row = analyse_cycle_pair(phi, p, pre.get(c), cond, self.geom, self.ht,
+                                         self._gas_exchange(name, c, (phi, p), [k.get(c) for k in ports]))
                 row.pop("_curves")
                 out.append({"channel": name, "cylinder": main.cylinder, "cycle": c, "speed_rpm": cond.speed_rpm,
                             "stamp_s": t1, **row})
         self._trim()
         return out
+
+    def _take(self, name: str, cycles) -> dict:
+        """{cycle: (phi, values)} of the complete ``cycles`` of a channel's trace, removed from it."""
+        trace = self._traces.get(name)
+        taken = trace.take(cycles) if trace is not None else {}
+        return {c: v[:2] for c, v in taken.items() if len(v[0]) >= FULL_CYCLE * 720}
+
+    def _gas_exchange(self, name: str, c: int, main, ports):
+        """The gas exchange before IVC of cycle ``c`` of a main channel when both its ports are complete in it
+        (else None); the cycle's traces are kept for cycle c + 1's."""
+        if None in ports:
+            return None
+        cycle = [main, *ports]
+        last = self._last.get(name)
+        self._last[name] = (c, cycle)
+        return gas_exchange_between(last[1] if last is not None and last[0] == c - 1 else cycle, cycle, self.geom)
 
     def _trim(self) -> None:
         """Forget the time samples before the oldest crank sample still held."""
@@ -168,6 +189,6 @@ class PressureStream:
                 self._time[name] = [(t, v) for t, v in parts if t.size and t.max() >= oldest]
 
 
-def _is_pressure(name: str) -> bool:
+def _is_crank_channel(name: str) -> bool:
     return (len(name) > 4 and name.startswith("cyl") and name[3].isdigit()
-            and (name.endswith("_main_p") or name.endswith("_pre_p")))
+            and name.endswith(("_main_p", "_pre_p", "_intake_p", "_exhaust_p")))

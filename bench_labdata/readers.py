@@ -64,7 +64,8 @@ def read_labs(paths) -> Measurement:
 
 def read_run(run_dir: str | Path) -> Measurement:
     """A ``bench run`` directory: the compact per-degree channels of the whole transient (trace.npz) or of the
-    recorded cycles (per_degree.csv), under the DAQ channel names."""
+    recorded cycles (per_degree.csv), under the DAQ channel names (the port pressures are the manifolds', as
+    the DAQ's)."""
     run_dir = Path(run_dir)
     if (run_dir / "trace.npz").is_file():
         with np.load(run_dir / "trace.npz") as z:
@@ -87,6 +88,10 @@ def read_run(run_dir: str | Path) -> Measurement:
             if key in cols:
                 cycle, phi = cylinder_angle(cols["theta_deg"], i)
                 out.crank[f"cyl{i}_{chamber}_p"] = CrankChannel(f"cyl{i}_{chamber}_p", "bar", cycle, phi, cols[key])
+        for port, key in (("intake", "boost_bar"), ("exhaust", "exhaust_bar")):   # the ports are the manifolds
+            if key in cols:
+                cycle, phi = cylinder_angle(cols["theta_deg"], i)
+                out.crank[f"cyl{i}_{port}_p"] = CrankChannel(f"cyl{i}_{port}_p", "bar", cycle, phi, cols[key])
     return out
 
 

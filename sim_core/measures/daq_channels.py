@@ -3,7 +3,10 @@
 A simulated sensor is ideal here (no noise, no lag: the channel is the physical quantity in the units a
 test-bed engineer reads), except the brake torque: the trunnion load cell's reading, i.e. the absorbed torque
 through the load-cell low-pass (``dyno.load_cell_bandwidth_hz``, first order; computed by the dyno, which owns
-its state, as ``ShaftOutput.measured_torque_nm``). Crank-angle based: indicated pressure of every cylinder and chamber at 1 degCA.
+its state, as ``ShaftOutput.measured_torque_nm``). Crank-angle based, at 1 degCA: indicated pressure of every
+cylinder and chamber, and every cylinder's intake and exhaust port pressure, as an indicating system records
+them beside the cylinder pressure for a gas-exchange analysis. The model has no runners: a cylinder's ports
+are at its manifolds' pressure, so the six intake (exhaust) port channels carry the same samples.
 Time based (one sample per degree, stamped with the shaft time): speed, brake torque, rack, boost, T/C
 speed, manifold and compressor temperatures, air and fuel flow.
 """
@@ -26,19 +29,25 @@ class Channels:
     values: np.ndarray
 
 
-CRANK_NAMES = tuple(f"cyl{i}_{c}_p" for i in range(1, 7) for c in ("main", "pre"))
+CHAMBER_NAMES = tuple(f"cyl{i}_{c}_p" for i in range(1, 7) for c in ("main", "pre"))
+PORT_NAMES = tuple(f"cyl{i}_{port}_p" for i in range(1, 7) for port in ("intake", "exhaust"))
+CRANK_NAMES = CHAMBER_NAMES + PORT_NAMES
 TIME_NAMES = ("speed_rpm", "brake_torque_nm", "rack_mm", "boost_bar", "exhaust_manifold_bar", "tc_speed_rpm",
               "intake_manifold_t_k", "exhaust_manifold_t_k", "compressor_outlet_t_k", "air_flow_kg_s",
               "fuel_flow_kg_h")
 TIME_UNITS = ("rpm", "N m", "mm", "bar", "bar", "rpm", "K", "K", "K", "kg/s", "kg/h")
 
 
-def crank_channels(shaft, cylinders) -> Channels:
-    """Indicated pressure [bar] of each cylinder's main chamber and prechamber over a block."""
+def crank_channels(shaft, cylinders, air) -> Channels:
+    """Indicated pressure [bar] of each cylinder's main chamber and prechamber, then each cylinder's intake and
+    exhaust port pressure [bar] (its manifolds'), over a block."""
     values = np.empty((len(CRANK_NAMES), shaft.crank_angle_deg.shape[0]))
     for i, c in enumerate(cylinders):
         values[2 * i] = c.main_p_pa / 1e5
         values[2 * i + 1] = c.pre_p_pa / 1e5
+    ports = len(CHAMBER_NAMES)
+    values[ports::2] = air.intake_p_pa / 1e5
+    values[ports + 1::2] = air.exhaust_p_pa / 1e5
     return Channels(CRANK_NAMES, ("bar",) * len(CRANK_NAMES), shaft.crank_angle_deg, values)
 
 

@@ -1,7 +1,6 @@
 """`bench analyse-pressure` on the plant's own 1 degCA main-chamber pressure (written as a lab would export
 it, with the intake and exhaust port pressures an indicating system records beside it) reproduces the plant's
 MFB50 within 1 degCA, imep within 1 % and burned-fuel energy within 3 %."""
-import csv
 import json
 import subprocess
 import sys
@@ -10,34 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from labdata_samples import cylinder_cycles, uniform, write_crank_csv, write_time_csv
+from labdata_samples import cylinder_cycles, plant_cycles, uniform, write_crank_csv, write_time_csv
 
 ROOT = Path(__file__).resolve().parents[2]
 CYLINDERS = (1, 4)
-
-
-def plant_cycles(steady_dir, cylinder):
-    """Plant truth per cylinder cycle: MFB50 [deg aTDC] from the burned fuel per degree, imep, fuel burned."""
-    from sim_core.records import cylinder_offset_deg
-
-    with np.load(steady_dir / "results.npz") as z:
-        phi, cyc = z[f"cyl{cylinder}.crank_angle_deg"], z[f"cyl{cylinder}.cycle"]
-        fb = z[f"cyl{cylinder}.main_fuel_burned_kg"] + z[f"cyl{cylinder}.pre_fuel_burned_kg"]
-        lab_cycle = np.floor((z["shaft.crank_angle_deg"] - cylinder_offset_deg(cylinder)) / 720.0).astype(int)
-    with (steady_dir / "cylinder_cycles.csv").open() as fh:
-        rows = {int(r["cycle"]): r for r in csv.DictReader(fh) if int(r["cylinder"]) == cylinder}
-    out = {}
-    for c in np.unique(cyc):
-        sel = cyc == c
-        if sel.sum() < 720:
-            continue
-        order = np.argsort(np.mod(phi[sel], 720.0))
-        cum = np.cumsum(fb[sel][order])
-        mfb50 = np.interp(0.5 * cum[-1], cum, np.mod(phi[sel], 720.0)[order]) - 180.0
-        assert len(set(lab_cycle[sel])) == 1                 # the lab file's cycle number of this plant cycle
-        out[int(lab_cycle[sel][0])] = {"plant_cycle": int(c), "mfb50_deg": mfb50, "imep_bar": float(rows[int(c)]["imep_bar"]),
-                       "burned_fuel_mg": float(rows[int(c)]["fuel_burned_mg"])}
-    return out
 
 
 @pytest.fixture(scope="module")

@@ -138,6 +138,19 @@ def test_wrong_maps_exit_2_naming_the_channel_and_write_nothing(run_dir, lab_fil
     assert not out.exists()
 
 
+def test_a_port_pressure_is_refused_naming_it(run_dir, lab_files, tmp_path):
+    """The bench record has port channels (the manifolds' pressure), but compare scores chamber pressures (pmax,
+    imep, MFB): a lab port pressure mapped for a comparison exits 2 naming it and where it belongs."""
+    m = tmp_path / "map.yaml"
+    m.write_text(yaml.safe_dump({"channels": {"n_eng": {"bench": "speed_rpm", "unit": "rpm"},
+                                              "p_cyl1": {"bench": "cyl1_intake_p", "unit": "bar"}}}))
+    out = tmp_path / "out"
+    proc = bench("compare", str(run_dir), *map(str, lab_files["csv"]), "--map", str(m), "--out", str(out))
+    assert proc.returncode == 2, proc.stderr
+    assert "cyl1_intake_p" in proc.stderr and "analyse-pressure" in proc.stderr
+    assert not out.exists()
+
+
 def test_truncated_lab_files_exit_2_naming_file_and_position(run_dir, lab_files, tmp_path):
     for key in ("time_csv", "crank_mf4"):
         data = lab_files[key].read_bytes()

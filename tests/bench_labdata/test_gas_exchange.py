@@ -100,3 +100,29 @@ def test_a_pegged_trace_gives_the_unshifted_analysis(steady_dir):
     assert true["trapped_mass_method"] == off["trapped_mass_method"] == "gas_exchange"
     assert off["trapped_mass_mg"] == pytest.approx(true["trapped_mass_mg"], rel=1e-9)
     assert off["burned_fuel_mg"] == pytest.approx(true["burned_fuel_mg"], rel=1e-9)
+
+
+def test_a_cycle_the_gas_exchange_cannot_integrate_takes_the_air_flow_saying_why(steady_dir):
+    """An exhaust port 0.5 bar below the cylinder empties it during the exhaust stroke: that cycle's trapped mass
+    is the air-flow estimate, the row says so and why; without an air flow either, the error names both."""
+    from bench_labdata import heat_release as hr
+    from bench_labdata.channels import CrankChannel
+
+    with np.load(steady_dir / "results.npz") as z:
+        phi, cyc = np.mod(z["cyl1.crank_angle_deg"], 720.0), z["cyl1.cycle"]
+        chans = [CrankChannel(k, "bar", cyc, phi, z[k] / 1e5 - (0.5 if k == "air.exhaust_p_pa" else 0.0))
+                 for k in ("cyl1.main_p_pa", "air.intake_p_pa", "air.exhaust_p_pa")]
+        c = [c for c in np.unique(cyc) if np.sum(cyc == c) >= 720][-1]
+        speed = float(z["shaft.speed_rad_s"].mean()) * 30 / np.pi
+        air, t_exh, t_in = (float(z[k].mean()) for k in ("air.compressor_mass_flow_kg_s", "air.exhaust_t_k",
+                                                          "air.intake_t_k"))
+    geom = pressure.geometry()
+    ge = hr.gas_exchange_of(*chans, c, geom, {c - 1, c})
+    ph, p = chans[0].of_cycle(c)
+    row = hr.analyse_cycle(ph, p, hr.Conditions(speed, None, air, t_exh, intake_t_k=t_in), geom, gas_exchange=ge)
+    plain = hr.analyse_cycle(ph, p, hr.Conditions(speed, None, air, t_exh, intake_t_k=t_in), geom)
+    assert row["trapped_mass_method"] == plain["trapped_mass_method"] == "air_flow"
+    assert "the cylinder mass fell to" in row["gas_exchange_error"] and plain["gas_exchange_error"] is None
+    assert row["trapped_mass_mg"] == plain["trapped_mass_mg"]
+    with pytest.raises(LabDataError, match="the cylinder mass fell to .*the air-flow estimate instead"):
+        hr.analyse_cycle(ph, p, hr.Conditions(speed, None, None, t_exh, intake_t_k=t_in), geom, gas_exchange=ge)

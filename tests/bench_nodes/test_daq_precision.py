@@ -56,7 +56,7 @@ def test_a_full_load_run_stays_inside_the_full_scales_and_float32_keeps_the_stat
     for _ in range(2 * 12):                   # two engine cycles of 60-degree blocks
         b = plant.step()
         t0 = float(b.shaft.time_s[0]) if prev_t is None else prev_t
-        for ch in (daq_channels.crank_channels(b.shaft, b.cylinders),
+        for ch in (daq_channels.crank_channels(b.shaft, b.cylinders, b.air),
                    daq_channels.time_channels(b.shaft, b.pump, b.air, b.cylinders, t0)):
             for name, values in zip(ch.names, ch.values):
                 full_scale = table[name][1]

@@ -47,6 +47,30 @@ def cylinder_cycles(theta_deg: np.ndarray, p_bar: np.ndarray, cylinder: int):
     return cycle[keep], phi[keep] - 180.0, p_bar[keep]
 
 
+def plant_cycles(steady_dir, cylinder):
+    """Plant truth per cylinder cycle: MFB50 [deg aTDC] from the burned fuel per degree, imep, fuel burned."""
+    from sim_core.records import cylinder_offset_deg
+
+    with np.load(steady_dir / "results.npz") as z:
+        phi, cyc = z[f"cyl{cylinder}.crank_angle_deg"], z[f"cyl{cylinder}.cycle"]
+        fb = z[f"cyl{cylinder}.main_fuel_burned_kg"] + z[f"cyl{cylinder}.pre_fuel_burned_kg"]
+        lab_cycle = np.floor((z["shaft.crank_angle_deg"] - cylinder_offset_deg(cylinder)) / 720.0).astype(int)
+    with (steady_dir / "cylinder_cycles.csv").open() as fh:
+        rows = {int(r["cycle"]): r for r in csv.DictReader(fh) if int(r["cylinder"]) == cylinder}
+    out = {}
+    for c in np.unique(cyc):
+        sel = cyc == c
+        if sel.sum() < 720:
+            continue
+        order = np.argsort(np.mod(phi[sel], 720.0))
+        cum = np.cumsum(fb[sel][order])
+        mfb50 = np.interp(0.5 * cum[-1], cum, np.mod(phi[sel], 720.0)[order]) - 180.0
+        assert len(set(lab_cycle[sel])) == 1                 # the lab file's cycle number of this plant cycle
+        out[int(lab_cycle[sel][0])] = {"plant_cycle": int(c), "mfb50_deg": mfb50, "imep_bar": float(rows[int(c)]["imep_bar"]),
+                       "burned_fuel_mg": float(rows[int(c)]["fuel_burned_mg"])}
+    return out
+
+
 def write_time_csv(path: Path, t: np.ndarray, cols: dict[str, tuple[str, np.ndarray]]) -> Path:
     """cols: name -> (unit, values)."""
     with path.open("w", newline="") as fh:
@@ -153,10 +177,11 @@ def write_block_bag(path: Path, trace: dict[str, np.ndarray], block_deg: int = 1
     return path
 
 
-def write_daq_bag(path: Path, steady_dir: Path, cylinders=(1, 4), block_deg: int = 10) -> Path:
+def write_daq_bag(path: Path, steady_dir: Path, cylinders=(1, 4), block_deg: int = 10, ports: bool = False) -> Path:
     """A lab bag as the DAQ node records one, written by rosbags from a steady run's results: /daq/crank
-    (the main-chamber pressure of ``cylinders`` [bar] on the engine angle, ``block_deg`` per message, with its
-    BlockHeader) and /daq/time (speed_rpm, air_flow_kg_s, exhaust_manifold_t_k, the samples of each block)."""
+    (the main-chamber pressure of ``cylinders`` [bar] on the engine angle, with ``ports`` their intake and
+    exhaust port pressures as well, ``block_deg`` per message, with its BlockHeader) and /daq/time (speed_rpm,
+    air_flow_kg_s, exhaust_manifold_t_k, intake_manifold_t_k, the samples of each block)."""
     from rosbags.rosbag2 import StoragePlugin, Writer
 
     from bench_bag.typestore import typestore
@@ -164,11 +189,16 @@ def write_daq_bag(path: Path, steady_dir: Path, cylinders=(1, 4), block_deg: int
     store = typestore()
     T = store.types
     Time, Header = T["builtin_interfaces/msg/Time"], T["bench_msgs/msg/BlockHeader"]
+    names = [f"cyl{i}_main_p" for i in cylinders]
     with np.load(steady_dir / "results.npz") as z:
         theta, t = z["shaft.crank_angle_deg"], z["shaft.time_s"]
-        p = np.vstack([z[f"cyl{i}.main_p_pa"] / 1e5 for i in cylinders])
-        cond = np.vstack([z["shaft.speed_rad_s"] * 30 / np.pi, z["air.compressor_mass_flow_kg_s"], z["air.exhaust_t_k"]])
-    names = [f"cyl{i}_main_p" for i in cylinders]
+        p = [z[f"cyl{i}.main_p_pa"] / 1e5 for i in cylinders]
+        if ports:
+            names += [f"cyl{i}_{k}_p" for i in cylinders for k in ("intake", "exhaust")]
+            p += [z[f"air.{k}_p_pa"] / 1e5 for _i in cylinders for k in ("intake", "exhaust")]
+        p = np.vstack(p)
+        cond = np.vstack([z["shaft.speed_rad_s"] * 30 / np.pi, z["air.compressor_mass_flow_kg_s"], z["air.exhaust_t_k"],
+                          z["air.intake_t_k"]])
     with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as w:
         cc = w.add_connection("/daq/crank", "bench_msgs/msg/DaqCrankChannels", typestore=store)
         ct = w.add_connection("/daq/time", "bench_msgs/msg/DaqTimeChannels", typestore=store)
@@ -183,19 +213,23 @@ def write_daq_bag(path: Path, steady_dir: Path, cylinders=(1, 4), block_deg: int
                 values=p[:, sl].reshape(-1).astype(np.float32))
             w.write(cc, ns, store.serialize_cdr(crank, "bench_msgs/msg/DaqCrankChannels"))
             tm = T["bench_msgs/msg/DaqTimeChannels"](
-                stamp=stamp, driver="lab", names=["speed_rpm", "air_flow_kg_s", "exhaust_manifold_t_k"],
-                units=["rpm", "kg/s", "K"], time_s=t[sl].copy(), values=cond[:, sl].reshape(-1).astype(np.float32))
+                stamp=stamp, driver="lab", names=["speed_rpm", "air_flow_kg_s", "exhaust_manifold_t_k",
+                                                  "intake_manifold_t_k"],
+                units=["rpm", "kg/s", "K", "K"], time_s=t[sl].copy(), values=cond[:, sl].reshape(-1).astype(np.float32))
             w.write(ct, ns + 1, store.serialize_cdr(tm, "bench_msgs/msg/DaqTimeChannels"))
     return path
 
 
-def daq_bag_map(path: Path, cylinders=(1, 4)) -> Path:
+def daq_bag_map(path: Path, cylinders=(1, 4), ports: bool = False) -> Path:
     """The channel map of ``write_daq_bag``'s bag for ``bench analyse-pressure`` (bench names, cylinder angle)."""
     import yaml
 
     m = {"channels": {"speed_rpm": {"bench": "speed_rpm"}, "air_flow_kg_s": {"bench": "air_flow_kg_s"},
                       "exhaust_manifold_t_k": {"bench": "exhaust_manifold_t_k"},
-                      **{f"cyl{i}_main_p": {"cylinder": i, "chamber": "main"} for i in cylinders}},
+                      "intake_manifold_t_k": {"bench": "intake_manifold_t_k"},
+                      **{f"cyl{i}_main_p": {"cylinder": i, "chamber": "main"} for i in cylinders},
+                      **{f"cyl{i}_{k}_p": {"bench": f"cyl{i}_{k}_p"} for i in cylinders for k in ("intake", "exhaust")
+                         if ports}},
          "crank": {"tdc_deg": 180.0, "tdc_fit": False}}
     path.write_text(yaml.safe_dump(m))
     return path

@@ -8,6 +8,7 @@ int32 cycle                     # that cylinder's cycle index
 bool prechamber_pressure        # the prechamber's measured pressure was used (else the main's stands for both)
 float64 speed_rpm               # engine speed the analysis used [rpm]
 float64 trapped_mass_mg         # trapped mass at IVC [mg]
+string trapped_mass_method      # gas_exchange (the port pressures), air_flow, or given
 float64 pmax_bar                # peak pressure [bar]
 float64 pmax_angle_deg          # its angle [degCA]
 float64 imep_bar                # net indicated mean effective pressure [bar]

@@ -54,7 +54,7 @@ class SimDriver:
         if physical is None:
             return []
         shaft, pump, air, cyl = physical["shaft"], physical["pump"], physical["air"], physical["cylinders"]
-        out = [("crank", daq_channels.crank_channels(shaft, cyl)),
+        out = [("crank", daq_channels.crank_channels(shaft, cyl, air)),
                ("time", daq_channels.time_channels(shaft, pump, air, cyl, self._t_prev))]
         self._t_prev = float(shaft.time_s[-1])
         return out

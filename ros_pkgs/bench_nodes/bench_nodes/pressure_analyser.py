@@ -24,7 +24,8 @@ from bench_wire.cdr import decode_message
 from sim_core.run.engine_config import DEFAULT_ENGINE_FILE
 
 FIELDS = tuple(f for f in PressureCycle.get_fields_and_field_types() if f not in ("stamp", "channel", "cylinder", "cycle",
-                                                                                  "prechamber_pressure"))
+                                                                                  "prechamber_pressure",
+                                                                                  "trapped_mass_method"))
 
 
 def _optional(value: float) -> float | None:
@@ -73,7 +74,8 @@ class PressureAnalyserNode(ObserverNode):
             self.results.append(row)
             msg = PressureCycle(stamp=convert.time_msg(row["stamp_s"]), channel=row["channel"],
                                 cylinder=row["cylinder"], cycle=row["cycle"],
-                                prechamber_pressure=bool(row["prechamber_pressure"]))
+                                prechamber_pressure=bool(row["prechamber_pressure"]),
+                                trapped_mass_method=row["trapped_mass_method"])
             for name in FIELDS:
                 setattr(msg, name, float(row[name]))
             self.pub.publish(msg)

@@ -82,10 +82,13 @@ def test_daq_channels_units():
     b.air.exhaust_t_k = np.full(K, 800.0)
     b.air.compressor_outlet_t_k = np.full(K, 400.0)
     b.air.compressor_mass_flow_kg_s = np.full(K, 0.3)
-    crank = crank_channels(b.shaft, b.cylinders)
+    crank = crank_channels(b.shaft, b.cylinders, b.air)
     assert crank.names == CRANK_NAMES and set(crank.units) == {"bar"}
     assert np.array_equal(crank.axis, b.shaft.crank_angle_deg)
-    assert crank.values[0] == pytest.approx(2.0) and crank.values.shape == (12, K)
+    assert crank.values[0] == pytest.approx(2.0) and crank.values.shape == (24, K)
+    v = dict(zip(CRANK_NAMES, crank.values))
+    for i in range(1, 7):      # every cylinder's ports carry its manifolds' pressure (no runners)
+        assert v[f"cyl{i}_intake_p"] == pytest.approx(1.4) and v[f"cyl{i}_exhaust_p"] == pytest.approx(1.3)
     prev = b.shaft.time_s[0] - (b.shaft.time_s[1] - b.shaft.time_s[0])
     ch = time_channels(b.shaft, b.pump, b.air, b.cylinders, prev)
     assert ch.names == TIME_NAMES and len(ch.units) == len(TIME_NAMES) == ch.values.shape[0]
