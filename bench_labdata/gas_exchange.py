@@ -29,6 +29,7 @@ import numpy as np
 
 from bench_labdata.errors import GasExchangeError, LabDataError
 
+
 @functools.lru_cache(maxsize=8)
 def valve_setup(engine_file=None):
     """(ValveParams, the flow law's linear fraction) of the engine config, read once per file (the analysis asks
@@ -91,5 +92,5 @@ def trapped_mass_kg(phi_deg, p_cyl_pa, p_intake_pa, p_exhaust_pa, t_intake_k: fl
         m += (f_in - f_out) * (phi[k + 1] - phi[k]) * s_per_deg
         if not m > 0.0:
             raise GasExchangeError(f"gas-exchange analysis: the cylinder mass fell to {m * 1e6:.1f} mg at "
-                               f"{a:.1f} degCA (inconsistent port and cylinder pressures?)")
+                                   f"{a:.1f} degCA (inconsistent port and cylinder pressures?)")
     return m
