@@ -32,6 +32,7 @@ from bench_labdata.channels import Measurement, TimeChannel
 from bench_labdata.errors import LabDataError
 from bench_labdata.readers import read_bench, read_labs
 from sim_core.config import read_yaml
+from sim_core.measures.daq_channels import PORT_NAMES
 
 ERROR_KEYS = ("mean_error", "rmse", "max_abs_error")
 
@@ -204,7 +205,7 @@ def compare(bench: Measurement, lab_raw: Measurement, cmap: ChannelMap, toleranc
     """The comparison in memory: (Result, overlay data for the report)."""
     lab = apply_map(cmap, lab_raw, bench)
     for name in lab.names():
-        if name.endswith(("_intake_p", "_exhaust_p")):
+        if name in PORT_NAMES:
             raise LabDataError(f"channel {name!r}: a port pressure (mapped by {cmap.path}); bench compare compares "
                                f"the chamber pressures and the time channels, the port pressures are for the "
                                f"gas-exchange analysis of `bench analyse-pressure`")

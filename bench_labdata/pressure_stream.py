@@ -31,6 +31,7 @@ from bench_labdata.align import FULL_CYCLE
 from bench_labdata.bag_io import cylinder_angle
 from bench_labdata.channel_map import BENCH_UNITS, ChannelMap
 from bench_labdata.heat_release import Conditions, analyse_cycle_pair, gas_exchange_between, heat_params
+from sim_core.measures.daq_channels import CRANK_NAMES
 
 CONDITION_CHANNELS = ("speed_rpm", "air_flow_kg_s", "exhaust_manifold_t_k", "intake_manifold_t_k")
 PORTS = ("intake", "exhaust")
@@ -112,7 +113,7 @@ class PressureStream:
         engine_deg = np.asarray(engine_deg, dtype=float)
         for name, unit, v in zip(names, unit_names, np.asarray(values, dtype=float)):
             bench, v = self._bench(name, unit, v)
-            if _is_crank_channel(bench):
+            if bench in CRANK_NAMES:
                 self._traces.setdefault(bench, _Trace(int(bench[3]))).add(engine_deg, v, stamp_s)
         return self._analyse(last=False)
 
@@ -187,8 +188,3 @@ class PressureStream:
             oldest = min(held)
             for name, parts in self._time.items():
                 self._time[name] = [(t, v) for t, v in parts if t.size and t.max() >= oldest]
-
-
-def _is_crank_channel(name: str) -> bool:
-    return (len(name) > 4 and name.startswith("cyl") and name[3].isdigit()
-            and name.endswith(("_main_p", "_pre_p", "_intake_p", "_exhaust_p")))

@@ -83,15 +83,12 @@ def read_run(run_dir: str | Path) -> Measurement:
         if key in cols:
             out.time[name] = TimeChannel(name, unit, t, cols[key])
     for i in range(1, 7):
-        for chamber in ("main", "pre"):
-            key = f"p_{chamber}_bar_{i}"
+        cycle, phi = cylinder_angle(cols["theta_deg"], i)
+        # the chambers' pressures, then the ports', which are the manifolds'
+        for kind, key in (("main", f"p_main_bar_{i}"), ("pre", f"p_pre_bar_{i}"), ("intake", "boost_bar"),
+                          ("exhaust", "exhaust_bar")):
             if key in cols:
-                cycle, phi = cylinder_angle(cols["theta_deg"], i)
-                out.crank[f"cyl{i}_{chamber}_p"] = CrankChannel(f"cyl{i}_{chamber}_p", "bar", cycle, phi, cols[key])
-        for port, key in (("intake", "boost_bar"), ("exhaust", "exhaust_bar")):   # the ports are the manifolds
-            if key in cols:
-                cycle, phi = cylinder_angle(cols["theta_deg"], i)
-                out.crank[f"cyl{i}_{port}_p"] = CrankChannel(f"cyl{i}_{port}_p", "bar", cycle, phi, cols[key])
+                out.crank[f"cyl{i}_{kind}_p"] = CrankChannel(f"cyl{i}_{kind}_p", "bar", cycle, phi, cols[key])
     return out
 
 

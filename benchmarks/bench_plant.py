@@ -13,6 +13,7 @@ import argparse
 import sys
 import time
 from collections import defaultdict
+from contextlib import contextmanager
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -56,6 +57,27 @@ def measure(block_deg: int, cycles: int, warm: int = 2, repeats: int = 1, model:
     return wall[model], CYCLE_MS / wall[model]
 
 
+@contextmanager
+def _timers(*targets):
+    """Wall time [s] per label of the calls to ``module.name`` for each (module, name, label) while inside: the
+    functions are wrapped with a timer and put back on exit."""
+    spent: dict[str, float] = defaultdict(float)
+    saved = [(module, name, getattr(module, name)) for module, name, _ in targets]
+    for (module, name, f), (_, _, label) in zip(saved, targets):
+        def wrapper(*a, _f=f, _label=label, **kw):
+            t0 = time.perf_counter()
+            try:
+                return _f(*a, **kw)
+            finally:
+                spent[_label] += time.perf_counter() - t0
+        setattr(module, name, wrapper)
+    try:
+        yield spent
+    finally:
+        for module, name, f in reversed(saved):
+            setattr(module, name, f)
+
+
 def breakdown(block_deg: int, cycles: int, warm: int = 2) -> dict[str, float]:
     """Where the in-process plant's time goes: wall ms per engine cycle of the cylinder kernel, the cylinders'
     Python around it, the pump, the dyno and the air path (timers around sim_core.run.schedule's calls and the
@@ -66,32 +88,12 @@ def breakdown(block_deg: int, cycles: int, warm: int = 2) -> dict[str, float]:
 
     plant = _plant(block_deg, "map")
     plant.run_cycles(warm)
-    spent: dict[str, float] = defaultdict(float)
-    patched = []
-
-    def timed(module, name: str, label: str) -> None:
-        f = getattr(module, name)
-
-        def wrapper(*a, **kw):
-            t0 = time.perf_counter()
-            try:
-                return f(*a, **kw)
-            finally:
-                spent[label] += time.perf_counter() - t0
-        patched.append((module, name, f))
-        setattr(module, name, wrapper)
-
-    for module, name, label in ((kernel, "run_block", "kernel"), (schedule, "step_cylinder", "cylinders"),
-                                (schedule, "step_pump", "fuel pump + governor"), (schedule, "step_dyno", "dyno"),
-                                (schedule, "step_airpath", "air path")):
-        timed(module, name, label)
-    try:
+    with _timers((kernel, "run_block", "kernel"), (schedule, "step_cylinder", "cylinders"),
+                 (schedule, "step_pump", "fuel pump + governor"), (schedule, "step_dyno", "dyno"),
+                 (schedule, "step_airpath", "air path")) as spent:
         t0 = time.perf_counter()
         plant.run_cycles(cycles)
         total = time.perf_counter() - t0
-    finally:
-        for module, name, f in reversed(patched):
-            setattr(module, name, f)
     ms = {k: v / cycles * 1e3 for k, v in spent.items()}
     out = {"cylinder kernel (6 calls a block)": ms["kernel"], "cylinders, Python around the kernel":
            ms["cylinders"] - ms["kernel"]}
@@ -108,22 +110,12 @@ def substeps(block_deg: int, cycles: int, sets: tuple[str, ...] = (), warm: int 
 
     plant = _plant(block_deg, "map", sets)
     plant.run_cycles(warm)
-    f, spent, n_sub = kernel.run_block, [0.0], 0
-
-    def timed(*a, **kw):
-        t0 = time.perf_counter()
-        try:
-            return f(*a, **kw)
-        finally:
-            spent[0] += time.perf_counter() - t0
-    kernel.run_block = timed
-    try:
+    n_sub = 0
+    with _timers((kernel, "run_block", "kernel")) as spent:
         for _ in range(cycles * 720 // block_deg):
             plant.step()
             n_sub += sum(c.substeps_last_block for c in plant.c.cylinders)
-    finally:
-        kernel.run_block = f
-    return n_sub / (6 * cycles), spent[0] * 1e6 / max(n_sub, 1)
+    return n_sub / (6 * cycles), spent["kernel"] * 1e6 / max(n_sub, 1)
 
 
 def main() -> None:

@@ -23,9 +23,7 @@ from bench_wire import convert, topics
 from bench_wire.cdr import decode_message
 from sim_core.run.engine_config import DEFAULT_ENGINE_FILE
 
-FIELDS = tuple(f for f in PressureCycle.get_fields_and_field_types() if f not in ("stamp", "channel", "cylinder", "cycle",
-                                                                                  "prechamber_pressure",
-                                                                                  "trapped_mass_method"))
+FIELDS = tuple(f for f, kind in PressureCycle.get_fields_and_field_types().items() if kind == "double")   # the rows' figures
 
 
 def _optional(value: float) -> float | None:
